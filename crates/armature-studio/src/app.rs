@@ -23,6 +23,9 @@ pub struct StudioApp {
     pub surface: SurfaceEditor,
     /// Recent frame times.
     pub frame_times: FrameTimes,
+    /// Whether the tab bar shows the frame-time readout (snapshot tests turn
+    /// it off: it changes from run to run).
+    pub show_frame_time: bool,
 }
 
 impl StudioApp {
@@ -41,6 +44,7 @@ impl StudioApp {
             curve: CurveEditor::new(),
             surface: SurfaceEditor::new(render_state),
             frame_times: FrameTimes::default(),
+            show_frame_time: true,
         }
     }
 }
@@ -54,8 +58,13 @@ impl eframe::App for StudioApp {
                 ui.separator();
                 ui.selectable_value(&mut self.tab, Tab::Curve, "Curve editor");
                 ui.selectable_value(&mut self.tab, Tab::Surface, "Surface editor");
+                let readout = if self.show_frame_time {
+                    self.frame_times.summary()
+                } else {
+                    "frame time hidden".to_owned()
+                };
                 ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                    ui.label(self.frame_times.summary()).on_hover_text(
+                    ui.label(readout).on_hover_text(
                         "CPU time of a frame: the editor's work (re-evaluate, re-tessellate, \
                              upload) plus building the UI; on the desktop eframe's count \
                              includes painting. Median and worst of the last 120 frames.",
