@@ -20,7 +20,6 @@ if [ "$have" != "$want" ]; then
 fi
 flag=--release
 [ "$profile" = dev ] && flag=
-# getrandom (through egui's dependencies) needs its web backend picked on wasm32.
 cargo build $flag --target wasm32-unknown-unknown -p armature-studio --lib
 dir=release
 [ "$profile" = dev ] && dir=debug

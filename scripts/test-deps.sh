@@ -6,9 +6,25 @@
 # geomdl through Python; they are part of the suite, never skipped, so the
 # Python packages are installed first; so is the Khronos glTF validator (npm
 # package gltf-validator, tests/gltf) that checks every glTF file we write.
+# The studio's tests (crates/armature-studio/tests) drive the app with
+# egui_kittest and render snapshots with wgpu on mesa's software Vulkan
+# adapter (llvmpipe): the Debian packages below provide it and what the
+# eframe build links against.
 # Set ARMATURE_PYTHON to use another interpreter than python3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+debs=(pkg-config libwayland-dev libxkbcommon-dev mesa-vulkan-drivers)
+missing=()
+for deb in "${debs[@]}"; do
+    dpkg -s "$deb" >/dev/null 2>&1 || missing+=("$deb")
+done
+if ((${#missing[@]})); then
+    echo "installing Debian packages for the studio's tests: ${missing[*]}" >&2
+    sudo=()
+    [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+    "${sudo[@]}" apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
 PY="${ARMATURE_PYTHON:-python3}"
 if ! "$PY" -c 'import rhino3dm, geomdl, trimesh, PIL' 2>/dev/null; then
     echo "installing the oracle's Python packages (tests/oracle/requirements.txt)" >&2
