@@ -20,10 +20,12 @@ mod gallery;
 mod gallery_surfaces;
 mod mesh_cmd;
 mod models;
-mod plot;
 mod progress;
 mod render;
 mod scene;
+
+/// The SVG plot builder, shared with the studio.
+use armature_plot::plot;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
