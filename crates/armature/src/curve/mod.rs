@@ -9,6 +9,7 @@ mod basis;
 mod bezier;
 mod catmull_rom;
 mod conic;
+mod knot_averaging;
 mod knots;
 mod nearest;
 mod nurbs;
