@@ -442,7 +442,10 @@ mod tests {
             assert_eq!(d.points()[i], before.points()[i]);
         }
         let moved = d.clone();
-        assert!(matches!(d.move_point(2, DVec2::new(f64::NAN, 0.0)), Err(EditError::NotFinite { .. })));
+        assert!(matches!(
+            d.move_point(2, DVec2::new(f64::NAN, 0.0)),
+            Err(EditError::NotFinite { .. })
+        ));
         assert!(matches!(d.move_point(7, DVec2::ZERO), Err(EditError::NoSuch { .. })));
         assert_eq!(d, moved);
     }
@@ -480,7 +483,10 @@ mod tests {
         let kept = d.clone();
         for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             let err = d.set_weight(1, bad).unwrap_err();
-            assert!(matches!(err, EditError::Curve(CurveError::WeightNotPositive { index: 1, .. })));
+            assert!(matches!(
+                err,
+                EditError::Curve(CurveError::WeightNotPositive { index: 1, .. })
+            ));
             assert_eq!(d, kept);
         }
         // All weights 1 again: the description is a plain B-spline.
@@ -556,20 +562,25 @@ mod tests {
         let d = doc();
         let json = d.description_json();
         assert_eq!(CurveDoc::from_json(&json).unwrap(), d);
-        let circle = CurveDoc::from_json(r#"{"kind": "circle", "center": [1, 2], "radius": 3}"#)
-            .unwrap();
+        let circle =
+            CurveDoc::from_json(r#"{"kind": "circle", "center": [1, 2], "radius": 3}"#).unwrap();
         assert_eq!(circle.degree(), 2);
         assert!(circle.is_rational());
         assert!(((circle.curve().point(0.3) - DVec2::new(1.0, 2.0)).length() - 3.0).abs() < 1e-12);
-        let bez = CurveDoc::from_json(r#"{"kind": "bezier", "control_points": [[0,0],[1,1],[2,0]]}"#)
-            .unwrap();
+        let bez =
+            CurveDoc::from_json(r#"{"kind": "bezier", "control_points": [[0,0],[1,1],[2,0]]}"#)
+                .unwrap();
         assert_eq!(bez.knots(), &[0.0, 0.0, 0.0, 1.0, 1.0, 1.0]);
         let err = CurveDoc::from_json(r#"{"kind": "bezier", "control_points": [[0,0,0],[1,1,1]]}"#)
             .unwrap_err();
         assert!(err.to_string().contains("3-D"), "{err}");
-        let err = CurveDoc::from_json(r#"{"degree": 2, "knots": [0, 1], "control_points": [[0, 0]]}"#)
-            .unwrap_err();
-        assert!(err.to_string().starts_with("degree") || err.to_string().starts_with("knots"), "{err}");
+        let err =
+            CurveDoc::from_json(r#"{"degree": 2, "knots": [0, 1], "control_points": [[0, 0]]}"#)
+                .unwrap_err();
+        assert!(
+            err.to_string().starts_with("degree") || err.to_string().starts_with("knots"),
+            "{err}"
+        );
         assert!(CurveDoc::from_json("{ not json").is_err());
     }
 

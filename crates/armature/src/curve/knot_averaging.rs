@@ -43,7 +43,8 @@ impl KnotVector {
         }
         if let Some(index) = points.iter().position(|p| !p.is_finite_all()) {
             let coord = (0..P::DIM).find(|&i| !points[index].coord(i).is_finite()).unwrap_or(0);
-            return Err(CurveError::PointNotFinite { index, coord });
+            let value = points[index].coord(coord);
+            return Err(CurveError::PointNotFinite { index, coord, value });
         }
         let chords: Vec<f64> = points
             .windows(2)
@@ -124,14 +125,11 @@ mod tests {
             KnotVector::chord_length_averaged(2, &few),
             Err(CurveError::DegreeTooHigh { .. })
         ));
-        assert!(matches!(
-            KnotVector::chord_length_averaged(0, &few),
-            Err(CurveError::DegreeZero)
-        ));
+        assert!(matches!(KnotVector::chord_length_averaged(0, &few), Err(CurveError::DegreeZero)));
         let nan = [DVec2::ZERO, DVec2::new(f64::NAN, 0.0), DVec2::ONE];
         assert!(matches!(
             KnotVector::chord_length_averaged(1, &nan),
-            Err(CurveError::PointNotFinite { index: 1, coord: 0 })
+            Err(CurveError::PointNotFinite { index: 1, coord: 0, .. })
         ));
     }
 }
