@@ -230,6 +230,11 @@ impl CurveEditor {
         name.clone_into(&mut self.file_name);
     }
 
+    /// The file name Export SVG writes.
+    pub fn set_svg_name(&mut self, name: &str) {
+        name.clone_into(&mut self.svg_name);
+    }
+
     /// Saves the description to the file name (desktop) or offers it as a
     /// download (browser), via [`crate::files::save`].
     pub fn save_file(&mut self) {

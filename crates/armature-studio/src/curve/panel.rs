@@ -93,8 +93,12 @@ impl CurveEditor {
                             if label.clicked() {
                                 self.selected = Some(i);
                             }
-                            let rx = ui.add(DragValue::new(&mut p.x).speed(0.01).max_decimals(4));
-                            let ry = ui.add(DragValue::new(&mut p.y).speed(0.01).max_decimals(4));
+                            let rx = ui.add(
+                                DragValue::new(&mut p.x).speed(0.01).max_decimals(4).prefix("x "),
+                            );
+                            let ry = ui.add(
+                                DragValue::new(&mut p.y).speed(0.01).max_decimals(4).prefix("y "),
+                            );
                             let rw = ui.add(
                                 DragValue::new(&mut w).speed(0.01).max_decimals(4).prefix("w "),
                             );
@@ -137,8 +141,9 @@ impl CurveEditor {
 
             ui.label(RichText::new("Files").strong());
             ui.horizontal(|ui| {
-                ui.label("file");
-                ui.add(TextEdit::singleline(&mut self.file_name).desired_width(150.0));
+                let l = ui.label("file");
+                ui.add(TextEdit::singleline(&mut self.file_name).desired_width(150.0))
+                    .labelled_by(l.id);
                 if ui.button("Save").clicked() {
                     self.save_file();
                 }
@@ -147,24 +152,27 @@ impl CurveEditor {
                 }
             });
             ui.horizontal(|ui| {
-                ui.label("svg");
-                ui.add(TextEdit::singleline(&mut self.svg_name).desired_width(150.0));
+                let l = ui.label("svg");
+                ui.add(TextEdit::singleline(&mut self.svg_name).desired_width(150.0))
+                    .labelled_by(l.id);
                 if ui.button("Export SVG").clicked() {
                     let name = self.svg_name.clone();
                     self.export_svg(&name);
                 }
             });
-            ui.label("description (JSON, as the armature command reads it):");
+            let l = ui.label("description (JSON, as the armature command reads it):");
             if self.desc_stale && !self.desc_edited {
                 self.desc_text = self.doc.description_json();
                 self.desc_stale = false;
             }
-            let r = ui.add(
-                TextEdit::multiline(&mut self.desc_text)
-                    .code_editor()
-                    .desired_rows(8)
-                    .desired_width(f32::INFINITY),
-            );
+            let r = ui
+                .add(
+                    TextEdit::multiline(&mut self.desc_text)
+                        .code_editor()
+                        .desired_rows(8)
+                        .desired_width(f32::INFINITY),
+                )
+                .labelled_by(l.id);
             if r.changed() {
                 self.desc_edited = true;
             }
