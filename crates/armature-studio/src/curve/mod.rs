@@ -371,6 +371,8 @@ impl CurveEditor {
     /// Draws the editor into the rest of the window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         self.shortcuts(ui);
+        let kv = self.doc.curve().knot_vector();
+        self.hover_u = self.hover_u.map(|u| kv.clamp_param(u));
         egui::Panel::bottom("curve_status").show(ui, |ui| {
             let text = self.message.clone().unwrap_or_else(|| "ready".to_owned());
             let color = if text.starts_with("refused") {

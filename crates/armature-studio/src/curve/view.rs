@@ -15,7 +15,7 @@ pub(super) const PICK: f32 = 9.0;
 /// (the distance grows as the cube root of the weight).
 pub(super) const HANDLE_UNIT: f32 = 36.0;
 /// Height of the knot line.
-pub(super) const KNOT_LINE_H: f32 = 52.0;
+pub(super) const KNOT_LINE_H: f32 = 60.0;
 /// Longest comb tooth, in points.
 const COMB_PX: f64 = 70.0;
 
@@ -58,9 +58,15 @@ impl View {
     /// Where model point `p` lies on a canvas `rect`.
     #[must_use]
     pub fn to_screen(&self, rect: Rect, p: DVec2) -> Pos2 {
+        // Far-off points (huge typed coordinates) stay finite on screen.
+        const FAR: f64 = 1e6;
         let c = rect.center();
         let d = (p - self.center) * self.scale;
-        Pos2::new(c.x + d.x as f32, c.y - d.y as f32)
+        let (x, y) = (d.x.clamp(-FAR, FAR), d.y.clamp(-FAR, FAR));
+        if x.is_nan() || y.is_nan() {
+            return c;
+        }
+        Pos2::new(c.x + x as f32, c.y - y as f32)
     }
 
     /// The model point under screen position `pos` on a canvas `rect`.
@@ -189,14 +195,14 @@ impl CurveEditor {
                 match drag {
                     Drag::Point { index, from } => {
                         let to = from + self.view.delta_to_model(delta);
-                        if to != self.doc.points()[index] {
+                        if self.doc.points().get(index).is_some_and(|p| *p != to) {
                             self.apply_live(|d| d.move_point(index, to));
                         }
                     }
                     Drag::Weight(i) => {
-                        let d = now.distance(self.cp_screen[i]);
+                        let d = self.cp_screen.get(i).map_or(0.0, |p| now.distance(*p));
                         let w = f64::from(d / HANDLE_UNIT).powi(3);
-                        if w != self.doc.weights()[i] {
+                        if self.doc.weights().get(i).is_some_and(|x| *x != w) {
                             self.apply_live(|doc| doc.set_weight(i, w));
                         }
                     }
@@ -283,10 +289,12 @@ impl CurveEditor {
                 match self.drag {
                     Some(Drag::Point { index, .. }) => self.status(format!("moved P{index}")),
                     Some(Drag::Weight(i)) => {
-                        self.status(format!("w{i} = {:.4}", self.doc.weights()[i]));
+                        let w = self.doc.weights().get(i).copied().unwrap_or(f64::NAN);
+                        self.status(format!("w{i} = {w:.4}"));
                     }
                     Some(Drag::Knot { index, .. }) => {
-                        self.status(format!("u{index} = {:.4}", self.doc.knots()[index]));
+                        let u = self.doc.knots().get(index).copied().unwrap_or(f64::NAN);
+                        self.status(format!("u{index} = {u:.4}"));
                     }
                     _ => {}
                 }
@@ -460,7 +468,7 @@ impl CurveEditor {
         self.knot_screen = Vec::with_capacity(knots.len());
         for (i, &k) in knots.iter().enumerate() {
             let occurrence = knots[..i].iter().rev().take_while(|&&v| v == k).count();
-            self.knot_screen.push(Pos2::new(x_of(k), base - 9.0 * occurrence as f32));
+            self.knot_screen.push(Pos2::new(x_of(k), base - 8.0 * occurrence as f32));
         }
 
         let pointer = resp.hover_pos();
@@ -485,7 +493,7 @@ impl CurveEditor {
                 (self.drag, origin, resp.interact_pointer_pos())
             {
                 let value = from + f64::from((now.x - o.x) / width) * span;
-                if value != self.doc.knots()[index] {
+                if self.doc.knots().get(index).is_some_and(|k| *k != value) {
                     if let Err(e) = self.doc.set_knot(index, value) {
                         self.refuse(&e);
                     } else {
@@ -550,8 +558,8 @@ impl CurveEditor {
             );
         }
         painter.text(
-            rect.left_top() + Vec2::new(6.0, 3.0),
-            Align2::LEFT_TOP,
+            Pos2::new(rect.center().x, rect.top() + 3.0),
+            Align2::CENTER_TOP,
             "knot line: drag a tick to move a knot, double-click to insert one",
             FontId::proportional(10.5),
             Color32::from_gray(110),
