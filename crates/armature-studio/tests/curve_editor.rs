@@ -261,3 +261,64 @@ fn the_curve_editor_snapshot() {
     h.run();
     h.snapshot("curve_editor");
 }
+
+fn click_at(h: &mut Harness<'static, StudioApp>, pos: Pos2, button: egui::PointerButton) {
+    h.hover_at(pos);
+    h.run();
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton { pos, button, pressed, modifiers: Modifiers::NONE });
+        h.run();
+    }
+}
+
+#[test]
+fn hovering_the_curve_finds_its_parameter_and_the_basis_plot_names_the_span() {
+    let mut h = harness();
+    let (rect, view) = (h.state().curve.canvas_rect(), h.state().curve.view());
+    let curve = curve_of(&h.state().curve.description());
+    h.hover_at(view.to_screen(rect, curve.point(0.6)));
+    h.run();
+    let u = h.state().curve.hover_parameter().expect("a parameter under the cursor");
+    assert!((u - 0.6).abs() < 1e-3, "u = {u}");
+    // u = 0.6 lies in [u_5, u_6) = [0.5, 0.75): R_2 ..= R_5 are the non-zero ones.
+    h.get_by_label_contains("the non-zero ones are R_2..R_5 (span 5)");
+}
+
+#[test]
+fn clicking_empty_canvas_adds_a_point_and_right_click_deletes_it() {
+    let mut h = harness();
+    let before = h.state().curve.description();
+    let (rect, view) = (h.state().curve.canvas_rect(), h.state().curve.view());
+    let spot = rect.left_top() + vec2(rect.width() * 0.9, rect.height() * 0.9);
+    click_at(&mut h, spot, egui::PointerButton::Primary);
+    let added = h.state().curve.description();
+    let n = nurbs(&added);
+    assert_eq!(n.control_points.len(), 8);
+    let want = view.to_model(rect, spot);
+    assert!((DVec2::from_slice(&n.control_points[7]) - want).length() < 1e-9);
+    assert_eq!(n.knots, armature::curve::KnotVector::clamped_uniform(3, 8).unwrap().knots());
+    let at = h.state().curve.control_point_screen_positions()[7];
+    click_at(&mut h, at, egui::PointerButton::Secondary);
+    // Back to 7 points with clamped uniform knots: the original document.
+    assert_eq!(h.state().curve.description(), before);
+    assert_eq!(h.state().curve.message(), Some("deleted P7"));
+}
+
+#[test]
+fn the_weight_handle_sets_the_weight_of_the_selected_point() {
+    let mut h = harness();
+    let p3 = h.state().curve.control_point_screen_positions()[3];
+    click_at(&mut h, p3, egui::PointerButton::Primary);
+    // The handle sits 36 · ∛w points up and right of the point; w_3 = 2.
+    let dir = vec2(1.0, -1.0).normalized();
+    let handle = p3 + dir * 36.0 * 2f32.cbrt();
+    jump(&mut h, handle, p3 + dir * 72.0);
+    let w = nurbs(&h.state().curve.description()).weights.clone().unwrap();
+    assert!((w[3] - 8.0).abs() < 1e-3, "w_3 = {}", w[3]);
+    assert_eq!(w.iter().filter(|&&x| x != 1.0).count(), 1);
+    // Dragged onto the point itself: weight 0, refused.
+    let handle = p3 + dir * 72.0;
+    jump(&mut h, handle, p3);
+    assert!((nurbs(&h.state().curve.description()).weights.clone().unwrap()[3] - 8.0).abs() < 1e-3);
+    h.get_by_label_contains("refused: weights must be positive");
+}
