@@ -322,3 +322,42 @@ fn the_weight_handle_sets_the_weight_of_the_selected_point() {
     assert!((nurbs(&h.state().curve.description()).weights.clone().unwrap()[3] - 8.0).abs() < 1e-3);
     h.get_by_label_contains("refused: weights must be positive");
 }
+
+#[test]
+fn knot_insertion_from_the_panel_keeps_the_shape() {
+    let mut h = harness();
+    let before = curve_of(&h.state().curve.description());
+    h.get_by_label("insert knot at u").click();
+    h.run();
+    let after = curve_of(&h.state().curve.description());
+    assert_eq!(after.num_control_points(), 8);
+    assert!(after.knots().contains(&0.5) && after.knot_vector().multiplicity(0.5) == 2);
+    for i in 0..=40 {
+        let u = f64::from(i) / 40.0;
+        assert!((after.point(u) - before.point(u)).length() < 1e-12, "u = {u}");
+    }
+}
+
+#[test]
+fn a_pasted_description_is_applied_and_a_3d_one_is_refused() {
+    let mut h = harness();
+    let before = h.state().curve.description();
+    let label = "description (JSON, as the armature command reads it):";
+    let paste = |h: &mut Harness<'static, StudioApp>, text: &str| {
+        h.get_by_label(label).focus();
+        h.run();
+        h.key_press_modifiers(Modifiers::COMMAND, Key::A);
+        h.run();
+        h.get_by_label(label).type_text(text);
+        h.run();
+        h.get_by_label("Apply description").click();
+        h.run();
+    };
+    paste(&mut h, r#"{"kind": "bezier", "control_points": [[0, 0, 0], [1, 1, 1], [2, 0, 0]]}"#);
+    assert_eq!(h.state().curve.description(), before);
+    h.get_by_label_contains("refused: this bezier curve is 3-D");
+    paste(&mut h, r#"{"kind": "circle", "center": [1, 2], "radius": 3}"#);
+    let c = curve_of(&h.state().curve.description());
+    assert_eq!((c.degree(), c.num_control_points()), (2, 9));
+    assert!(((c.point(0.37) - DVec2::new(1.0, 2.0)).length() - 3.0).abs() < 1e-12);
+}
