@@ -28,7 +28,7 @@ use armature::mesh::Mesh;
 use camera::OrbitCamera;
 pub use doc::{Direction, SurfaceDoc};
 pub use presets::Preset;
-use scene::{build_scene, net_bounds, SceneData, ViewOptions};
+use scene::{net_bounds, rebuild_scene, SceneData, ViewOptions};
 use std::sync::Arc;
 use web_time::Instant;
 
@@ -72,6 +72,7 @@ pub struct SurfaceEditor {
     screen_points: Vec<((usize, usize), egui::Pos2)>,
     view_rect: Option<egui::Rect>,
     has_gpu: bool,
+    render_state: Option<egui_wgpu::RenderState>,
     /// Whether the panel shows the rebuild time (snapshot tests turn it off:
     /// it changes from run to run).
     pub show_rebuild_time: bool,
@@ -114,6 +115,7 @@ impl SurfaceEditor {
             screen_points: Vec::new(),
             view_rect: None,
             has_gpu: render_state.is_some(),
+            render_state: render_state.cloned(),
             show_rebuild_time: true,
         };
         editor.frame_camera();
@@ -159,10 +161,8 @@ impl SurfaceEditor {
     fn rebuild(&mut self) {
         let start = Instant::now();
         self.dirty = false;
-        let result = self.doc.surface().and_then(|s| {
-            self.generation += 1;
-            build_scene(&s, &self.doc, &self.options, &mut self.mesh, self.generation)
-        });
+        self.generation += 1;
+        let result = rebuild_scene(&self.doc, &self.options, &mut self.mesh, self.generation);
         match result {
             Ok(scene) => self.scene = Arc::new(scene),
             Err(e) => self.message = format!("{REFUSED}{e}"),
@@ -291,6 +291,15 @@ impl SurfaceEditor {
     #[must_use]
     pub fn rebuild_ms(&self) -> f32 {
         self.rebuild_ms
+    }
+
+    /// Scene uploads the GPU renderer has made (`None` without a GPU): it
+    /// uploads only when the scene's generation changes.
+    #[must_use]
+    pub fn gpu_uploads(&self) -> Option<u64> {
+        let rs = self.render_state.as_ref()?;
+        let renderer = rs.renderer.read();
+        renderer.callback_resources.get::<render::SurfaceRenderer>().map(|r| r.uploads())
     }
 
     /// Replaces the document by a preset (undoable).

@@ -111,7 +111,8 @@ impl Preset {
     }
 }
 
-/// A wavy `n × n` net on `[-1.5, 1.5]²` in x and z, heights in y.
+/// A wavy `n × n` net on `[-1.5, 1.5]²` in x and z, heights in y (its
+/// surface's normal points up).
 #[must_use]
 pub fn spline_net(n: usize) -> Vec<Vec<DVec3>> {
     let step = 3.0 / (n.max(2) - 1) as f64;
@@ -119,7 +120,8 @@ pub fn spline_net(n: usize) -> Vec<Vec<DVec3>> {
         .map(|i| {
             (0..n)
                 .map(|j| {
-                    let (x, z) = (-1.5 + i as f64 * step, -1.5 + j as f64 * step);
+                    // i runs along z and j along x, so that S_u × S_v points up (+y).
+                    let (x, z) = (-1.5 + j as f64 * step, -1.5 + i as f64 * step);
                     DVec3::new(x, 0.25 * (2.0 * x).sin() * (1.5 * z).cos(), z)
                 })
                 .collect()
@@ -190,6 +192,13 @@ mod tests {
             assert!(d.surface().is_ok());
         }
         assert_eq!(Preset::SplineGrid.doc().unwrap().grid_size(), (GRID_SIZE, GRID_SIZE));
+        // The terrain-like presets face up, so the default view sees their front.
+        for p in [Preset::SplineGrid, Preset::HeightMap] {
+            let s = p.surface().unwrap();
+            let d = s.domain();
+            let (u, v) = d.lerp(0.5, 0.5);
+            assert!(s.normal(u, v).y > 0.5, "{p:?}: {}", s.normal(u, v));
+        }
         // A Catmull-Rom grid passes through its samples at integer parameters.
         let s = Preset::HeightMap.surface().unwrap();
         let field = HeightField::new(

@@ -107,7 +107,7 @@ const WIRE: [u8; 4] = [20, 24, 30, 255];
 const ISO_U: [u8; 4] = [200, 60, 40, 255];
 const ISO_V: [u8; 4] = [40, 90, 200, 255];
 const NORMAL: [u8; 4] = [30, 150, 60, 255];
-const NET: [u8; 4] = [235, 170, 40, 255];
+const NET: [u8; 4] = [235, 170, 40, 150];
 
 fn line(out: &mut Vec<LineVertex>, a: Vec3, b: Vec3, color: [u8; 4]) {
     out.push(LineVertex { position: a.to_array(), color });
@@ -121,6 +121,22 @@ pub fn net_bounds(doc: &SurfaceDoc) -> (DVec3, f64) {
     let Some(&first) = pts.next() else { return (DVec3::ZERO, 1.0) };
     let (lo, hi) = pts.fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
     ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-6))
+}
+
+/// The editor's rebuild after an edit: the document's surface through the
+/// validating constructor, then [`build_scene`]. A drag frame is
+/// [`SurfaceDoc::move_point`] followed by this (what `benches/frame.rs` times).
+///
+/// # Errors
+/// The library's message.
+pub fn rebuild_scene(
+    doc: &SurfaceDoc,
+    options: &ViewOptions,
+    mesh: &mut Mesh,
+    generation: u64,
+) -> Result<SceneData, String> {
+    let surface = doc.surface()?;
+    build_scene(&surface, doc, options, mesh, generation)
 }
 
 /// Tessellates `surface` into `mesh` (reused) and packs the frame.

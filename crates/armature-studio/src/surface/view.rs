@@ -135,12 +135,18 @@ impl SurfaceEditor {
             painter.add(egui_wgpu::Callback::new_paint_callback(rect, callback));
         } else {
             painter.rect_filled(rect, 0.0, BACKGROUND);
-            painter.text(
-                rect.center_top() + egui::vec2(0.0, 12.0),
-                egui::Align2::CENTER_TOP,
-                "3-D view needs a GPU (wgpu); editing still works",
-                egui::FontId::proportional(14.0),
-                Color32::LIGHT_GRAY,
+            // A real label (not painted text), so that screen readers and tests see it.
+            let at = Rect::from_center_size(
+                rect.center_top() + egui::vec2(0.0, 20.0),
+                egui::vec2(rect.width().min(420.0), 24.0),
+            );
+            ui.put(
+                at,
+                egui::Label::new(
+                    egui::RichText::new("3-D view needs a GPU (wgpu); editing still works")
+                        .color(Color32::LIGHT_GRAY),
+                )
+                .selectable(false),
             );
             if self.options.control_net {
                 self.paint_net_cpu(&painter, rect);
