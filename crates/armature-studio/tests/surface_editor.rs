@@ -82,7 +82,11 @@ fn dragging_a_control_point_moves_it_in_the_view_plane_and_the_surface_follows()
     // By the amount that keeps it under the cursor.
     let expected = cam.units_per_point(cam.depth(a[ij.0][ij.1]), rect.height())
         * f64::from((p1 - p0).length());
-    assert!((delta.length() - expected).abs() < 1e-6 * expected, "{} vs {expected}", delta.length());
+    assert!(
+        (delta.length() - expected).abs() < 1e-6 * expected,
+        "{} vs {expected}",
+        delta.length()
+    );
     let seen = cam.project(b[ij.0][ij.1], rect).unwrap();
     assert!((seen - p1).length() < 0.01, "{seen:?} vs {p1:?}");
 
@@ -94,7 +98,11 @@ fn dragging_a_control_point_moves_it_in_the_view_plane_and_the_surface_follows()
         let span = k.find_span(t);
         let mut n = vec![0.0; deg + 1];
         basis_funs(span, t, deg, knots, &mut n);
-        if i + deg >= span && i <= span { n[i + deg - span] } else { 0.0 }
+        if i + deg >= span && i <= span {
+            n[i + deg - span]
+        } else {
+            0.0
+        }
     };
     let mut inside = 0;
     for (s, t) in [(0.3, 0.5), (0.5, 0.5), (0.8, 0.2), (0.1, 0.9)] {
@@ -231,7 +239,11 @@ fn a_too_high_degree_is_refused_and_a_bad_weight_too() {
     // The sphere has 5 control points along v: degree 5 needs 6.
     h.get_by_role_and_label(Role::SpinButton, "degree v").set_value_accesskit(5.0);
     h.run();
-    assert!(h.state().surface.message().starts_with("refused: degree 5 in v"), "{}", h.state().surface.message());
+    assert!(
+        h.state().surface.message().starts_with("refused: degree 5 in v"),
+        "{}",
+        h.state().surface.message()
+    );
     assert_eq!(h.state().surface.description(), sphere);
     h.get_by_label_contains("refused: degree 5 in v");
     h.state_mut().surface.undo();
@@ -273,7 +285,11 @@ fn export_glb_writes_a_file_that_loads_back_with_the_same_triangle_count() {
     h.get_by_label("Export .glb").click();
     h.run();
     let glb = json.with_extension("glb");
-    assert!(h.state().surface.message().starts_with("ok: saved"), "{}", h.state().surface.message());
+    assert!(
+        h.state().surface.message().starts_with("ok: saved"),
+        "{}",
+        h.state().surface.message()
+    );
     let meshes = armature::io::read_gltf(&std::fs::read(&glb).unwrap(), None).unwrap();
     assert_eq!(meshes.len(), 1);
     let n = h.state().surface.triangle_count();
@@ -294,7 +310,11 @@ fn save_and_load_json_round_trip_and_foreign_kinds_are_refused() {
     set_file_name(&mut h, &path);
     h.get_by_label("Save JSON").click();
     h.run();
-    assert!(h.state().surface.message().starts_with("ok: saved"), "{}", h.state().surface.message());
+    assert!(
+        h.state().surface.message().starts_with("ok: saved"),
+        "{}",
+        h.state().surface.message()
+    );
     let on_disk: SurfaceDescription =
         serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     assert_eq!(on_disk, h.state().surface.description());
@@ -317,7 +337,10 @@ fn save_and_load_json_round_trip_and_foreign_kinds_are_refused() {
     assert!(h.state().surface.message().contains("not a NURBS surface"));
     assert_eq!(h.state().surface.doc(), &saved_doc);
     // A sphere description is built by the library and taken as NURBS.
-    assert!(h.state_mut().surface.load_json(r#"{"kind": "sphere", "center": [0, 0, 0], "radius": 2}"#));
+    assert!(h
+        .state_mut()
+        .surface
+        .load_json(r#"{"kind": "sphere", "center": [0, 0, 0], "radius": 2}"#));
     let s = nurbs(&h.state().surface.description());
     assert!((s.point(0.3, 0.6).length() - 2.0).abs() < 1e-12);
     std::fs::remove_file(path).ok();

@@ -77,7 +77,8 @@ impl OrbitCamera {
             self.target.as_vec3(),
             self.right_up().1.as_vec3(),
         );
-        let proj = Mat4::perspective_rh(self.fov_y as f32, aspect.max(1e-3), near as f32, far as f32);
+        let proj =
+            Mat4::perspective_rh(self.fov_y as f32, aspect.max(1e-3), near as f32, far as f32);
         proj * view
     }
 

@@ -81,11 +81,8 @@ impl SurfaceDoc {
         points: &[Vec<DVec3>],
         weights: &[Vec<f64>],
     ) -> Result<NurbsSurface, String> {
-        let w = if weights.iter().flatten().all(|&w| w == 1.0) {
-            None
-        } else {
-            Some(weights.to_vec())
-        };
+        let w =
+            if weights.iter().flatten().all(|&w| w == 1.0) { None } else { Some(weights.to_vec()) };
         NurbsSurface::new(
             degree_u,
             degree_v,
@@ -338,9 +335,8 @@ mod tests {
     use armature::surface::{sphere, uniform_bspline_grid};
 
     fn grid() -> SurfaceDoc {
-        let net: Vec<Vec<DVec3>> = (0..5)
-            .map(|i| (0..4).map(|j| DVec3::new(i as f64, 0.0, j as f64)).collect())
-            .collect();
+        let net: Vec<Vec<DVec3>> =
+            (0..5).map(|i| (0..4).map(|j| DVec3::new(i as f64, 0.0, j as f64)).collect()).collect();
         SurfaceDoc::from_surface(&uniform_bspline_grid(&net, 3, 2, true).unwrap())
     }
 

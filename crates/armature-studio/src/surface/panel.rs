@@ -52,7 +52,10 @@ impl SurfaceEditor {
         ui.horizontal(|ui| {
             let label = ui.label("segments per span");
             let mut s = self.options.segments_per_span;
-            if ui.add(Slider::new(&mut s, 1..=MAX_SEGMENTS_PER_SPAN)).labelled_by(label.id).changed()
+            if ui
+                .add(Slider::new(&mut s, 1..=MAX_SEGMENTS_PER_SPAN))
+                .labelled_by(label.id)
+                .changed()
             {
                 self.options.segments_per_span = s;
                 self.dirty = true;
@@ -169,8 +172,7 @@ impl SurfaceEditor {
         ui.horizontal(|ui| {
             for (c, name) in q.iter_mut().zip(["x", "y", "z"]) {
                 let label = ui.label(name);
-                changed |=
-                    ui.add(DragValue::new(c).speed(0.01)).labelled_by(label.id).changed();
+                changed |= ui.add(DragValue::new(c).speed(0.01)).labelled_by(label.id).changed();
             }
         });
         if changed {

@@ -1,10 +1,10 @@
 //! The 3-D view's wgpu renderer, as an egui paint callback.
 //!
-//! egui's render pass has no depth buffer, so [`SurfaceCallback::prepare`]
+//! egui's render pass has no depth buffer, so `SurfaceCallback::prepare` ([`egui_wgpu::CallbackTrait`])
 //! draws the scene into the renderer's own offscreen colour + depth
 //! (`Depth24Plus`) targets, sized to the view in physical pixels (clamped to
 //! 2048, the WebGL2 limit) with 4× MSAA resolved into a sampled texture
-//! where the adapter supports it; [`SurfaceCallback::paint`] then draws one
+//! where the adapter supports it; `SurfaceCallback::paint` then draws one
 //! full-screen triangle sampling that texture into egui's pass.
 //!
 //! Pipelines, the uniform buffer and the targets are created once
@@ -233,7 +233,11 @@ impl SurfaceRenderer {
                     stencil: wgpu::StencilState::default(),
                     bias: wgpu::DepthBiasState::default(),
                 }),
-                multisample: wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false },
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    mask: !0,
+                    alpha_to_coverage_enabled: false,
+                },
                 fragment: Some(wgpu::FragmentState {
                     module: &shader,
                     entry_point: Some(fs),
@@ -308,7 +312,11 @@ impl SurfaceRenderer {
             multisample: wgpu::MultisampleState::default(),
             fragment: Some(wgpu::FragmentState {
                 module: &blit_shader,
-                entry_point: Some(if target.is_srgb() { "fs_blit_linear" } else { "fs_blit_gamma" }),
+                entry_point: Some(if target.is_srgb() {
+                    "fs_blit_linear"
+                } else {
+                    "fs_blit_gamma"
+                }),
                 targets: &[Some(wgpu::ColorTargetState {
                     format: target,
                     blend: None,
@@ -369,8 +377,12 @@ impl SurfaceRenderer {
                 .create_view(&wgpu::TextureViewDescriptor::default())
         };
         let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let resolved =
-            texture("surface_color", COLOR_FORMAT, 1, attach | wgpu::TextureUsages::TEXTURE_BINDING);
+        let resolved = texture(
+            "surface_color",
+            COLOR_FORMAT,
+            1,
+            attach | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
         let color_msaa = (self.samples > 1)
             .then(|| texture("surface_color_msaa", COLOR_FORMAT, self.samples, attach));
         let depth = texture("surface_depth", DEPTH_FORMAT, self.samples, attach);
@@ -395,10 +407,25 @@ impl SurfaceRenderer {
         if self.uploaded == Some(scene.generation) {
             return;
         }
-        self.vertices.write(device, queue, bytemuck::cast_slice(&scene.vertices), scene.vertices.len());
-        self.indices.write(device, queue, bytemuck::cast_slice(&scene.indices), scene.indices.len());
+        self.vertices.write(
+            device,
+            queue,
+            bytemuck::cast_slice(&scene.vertices),
+            scene.vertices.len(),
+        );
+        self.indices.write(
+            device,
+            queue,
+            bytemuck::cast_slice(&scene.indices),
+            scene.indices.len(),
+        );
         self.lines.write(device, queue, bytemuck::cast_slice(&scene.lines), scene.lines.len());
-        self.overlay.write(device, queue, bytemuck::cast_slice(&scene.overlay), scene.overlay.len());
+        self.overlay.write(
+            device,
+            queue,
+            bytemuck::cast_slice(&scene.overlay),
+            scene.overlay.len(),
+        );
         self.uploaded = Some(scene.generation);
         self.uploads += 1;
     }

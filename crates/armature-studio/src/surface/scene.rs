@@ -97,7 +97,10 @@ fn spans(k: &KnotVector) -> usize {
 /// `segments_per_span` cells per knot span (at least `8 × segments_per_span`
 /// per direction, so that few-span surfaces like the sphere are smooth).
 #[must_use]
-pub fn tessellation_options(surface: &NurbsSurface, segments_per_span: usize) -> TessellationOptions {
+pub fn tessellation_options(
+    surface: &NurbsSurface,
+    segments_per_span: usize,
+) -> TessellationOptions {
     let s = segments_per_span.clamp(1, MAX_SEGMENTS_PER_SPAN);
     let per = |k: &KnotVector| (spans(k) * s).max(8 * s).min(MAX_SEGMENTS);
     TessellationOptions::uniform(per(surface.knots_u()), per(surface.knots_v()))

@@ -58,10 +58,8 @@ impl SurfaceEditor {
                         let d = camera.screen_to_world_delta(pos - origin, depth, rect.height());
                         match self.doc.move_point(index.0, index.1, start + d) {
                             Ok(()) => {
-                                self.message = format!(
-                                    "ok: moved control point ({}, {})",
-                                    index.0, index.1
-                                );
+                                self.message =
+                                    format!("ok: moved control point ({}, {})", index.0, index.1);
                                 self.document_changed();
                             }
                             Err(e) => self.message = format!("{REFUSED}{e}"),
