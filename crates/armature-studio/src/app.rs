@@ -23,6 +23,8 @@ pub struct StudioApp {
     pub surface: SurfaceEditor,
     /// Recent frame times.
     pub frame_times: FrameTimes,
+    /// Centres of the two tab buttons in the last frame (curve, surface).
+    pub tab_centres: [egui::Pos2; 2],
     /// Whether the tab bar shows the frame-time readout (snapshot tests turn
     /// it off: it changes from run to run).
     pub show_frame_time: bool,
@@ -45,6 +47,7 @@ impl StudioApp {
             surface: SurfaceEditor::new(render_state),
             frame_times: FrameTimes::default(),
             show_frame_time: true,
+            tab_centres: [egui::Pos2::ZERO; 2],
         }
     }
 }
@@ -56,8 +59,9 @@ impl eframe::App for StudioApp {
             ui.horizontal(|ui| {
                 ui.strong("armature studio");
                 ui.separator();
-                ui.selectable_value(&mut self.tab, Tab::Curve, "Curve editor");
-                ui.selectable_value(&mut self.tab, Tab::Surface, "Surface editor");
+                let curve = ui.selectable_value(&mut self.tab, Tab::Curve, "Curve editor");
+                let surface = ui.selectable_value(&mut self.tab, Tab::Surface, "Surface editor");
+                self.tab_centres = [curve.rect.center(), surface.rect.center()];
                 let readout = if self.show_frame_time {
                     self.frame_times.summary()
                 } else {
@@ -80,6 +84,36 @@ impl eframe::App for StudioApp {
         // eframe reports the whole previous frame (UI + paint) where it can.
         let whole = frame.info().cpu_usage.unwrap_or(0.0);
         self.frame_times.push(ours.max(whole));
+        #[cfg(target_arch = "wasm32")]
+        crate::web::publish(&self.page_state().to_string());
+    }
+}
+
+impl StudioApp {
+    /// What the web page mirrors (see `web::publish`): the tab, the tab
+    /// buttons, the curve's description and where its control points are
+    /// drawn, the surface's triangle count and 3-D view rectangle.
+    #[must_use]
+    pub fn page_state(&self) -> serde_json::Value {
+        let xy = |p: egui::Pos2| serde_json::json!([p.x, p.y]);
+        let view = self
+            .surface
+            .view_rect()
+            .map(|r| serde_json::json!([r.min.x, r.min.y, r.width(), r.height()]));
+        serde_json::json!({
+            "tab": match self.tab { Tab::Curve => "curve", Tab::Surface => "surface" },
+            "tabs": { "curve": xy(self.tab_centres[0]), "surface": xy(self.tab_centres[1]) },
+            "curve": {
+                "description": self.curve.description(),
+                "points": self.curve.control_point_screen_positions().into_iter().map(xy).collect::<Vec<_>>(),
+                "message": self.curve.message(),
+            },
+            "surface": {
+                "triangles": self.surface.triangle_count(),
+                "view": view,
+                "message": self.surface.message(),
+            },
+        })
     }
 }
 

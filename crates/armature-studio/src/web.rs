@@ -43,3 +43,24 @@ async fn run() -> Result<(), JsValue> {
         )
         .await
 }
+
+/// Mirrors `state` (JSON) into the page's `<pre id="studio_doc">` when it
+/// changed: scripts and the browser test read the studio's document and
+/// where its handles are drawn from there.
+pub(crate) fn publish(state: &str) {
+    thread_local! {
+        static LAST: std::cell::RefCell<String> = const { std::cell::RefCell::new(String::new()) };
+    }
+    LAST.with(|last| {
+        if *last.borrow() == state {
+            return;
+        }
+        let element = web_sys::window()
+            .and_then(|w| w.document())
+            .and_then(|d| d.get_element_by_id("studio_doc"));
+        if let Some(element) = element {
+            element.set_text_content(Some(state));
+            state.clone_into(&mut last.borrow_mut());
+        }
+    });
+}

@@ -33,3 +33,38 @@ fn the_wgpu_renderer_draws_the_window() {
     let first = image.get_pixel(0, 0);
     assert!(image.pixels().any(|p| p != first));
 }
+
+#[test]
+fn the_page_state_mirrors_both_editors() {
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_eframe(|cc| StudioApp::new(cc));
+    harness.run();
+    let state = harness.state().page_state();
+    assert_eq!(state["tab"], "curve");
+    let points = state["curve"]["points"].as_array().unwrap();
+    let control = state["curve"]["description"]["control_points"].as_array().unwrap();
+    assert_eq!(points.len(), control.len());
+    assert!(points.iter().all(|p| p[0].as_f64().unwrap() > 0.0 && p[1].as_f64().unwrap() > 30.0));
+    // Clicking where the page says the surface tab is opens the surface editor.
+    let tab = &state["tabs"]["surface"];
+    let at = egui::pos2(tab[0].as_f64().unwrap() as f32, tab[1].as_f64().unwrap() as f32);
+    harness.hover_at(at);
+    harness.run();
+    harness.event(egui::Event::PointerButton {
+        pos: at,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.event(egui::Event::PointerButton {
+        pos: at,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.run();
+    let state = harness.state().page_state();
+    assert_eq!(state["tab"], "surface");
+    assert!(state["surface"]["triangles"].as_u64().unwrap() > 0);
+}
