@@ -2,7 +2,7 @@
 # Builds the studio for the browser into target/studio-web (index.html, the
 # wasm module and its JS glue). Needs the wasm32 target and wasm-bindgen-cli
 # at the version in Cargo.lock; installs both when they are missing.
-#   bash scripts/build-web.sh && python3 -m http.server 8080 --directory target/studio-web
+#   bash scripts/build-web.sh && node crates/armature-studio/web/serve.mjs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=target/studio-web
@@ -29,4 +29,4 @@ wasm-bindgen --target web --no-typescript --out-dir "$out" \
     "target/wasm32-unknown-unknown/$dir/armature_studio.wasm"
 cp crates/armature-studio/web/index.html "$out/"
 ls -l "$out" >&2
-echo "built $out: serve it with  python3 -m http.server 8080 --directory $out" >&2
+echo "built $out: serve it with  node crates/armature-studio/web/serve.mjs $out 8080" >&2
