@@ -57,6 +57,20 @@ impl SurfaceDoc {
         }
     }
 
+    /// The unit bilinear patch (degree 1 × 1, 2 × 2 points): valid by
+    /// construction, the editor's fallback document.
+    #[must_use]
+    pub fn unit_square() -> Self {
+        Self {
+            degree_u: 1,
+            degree_v: 1,
+            knots_u: vec![0.0, 0.0, 1.0, 1.0],
+            knots_v: vec![0.0, 0.0, 1.0, 1.0],
+            points: vec![vec![DVec3::ZERO, DVec3::Z], vec![DVec3::X, DVec3::X + DVec3::Z]],
+            weights: vec![vec![1.0; 2]; 2],
+        }
+    }
+
     /// The surface, through the library's validating constructor.
     ///
     /// # Errors
@@ -355,6 +369,7 @@ mod tests {
         k[4] = 0.9;
         assert!(d.set_knots(Direction::U, k).is_err());
         assert_eq!(d, before);
+        assert!(SurfaceDoc::unit_square().surface().is_ok());
         d.set_degree(Direction::V, 3).unwrap();
         assert_eq!(d.knots(Direction::V), &[0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]);
     }

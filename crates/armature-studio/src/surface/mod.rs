@@ -88,11 +88,8 @@ impl SurfaceEditor {
         let preset = Preset::SplineGrid;
         let (doc, message) = match preset.doc() {
             Ok(d) => (d, format!("ok: {}", preset.label())),
-            // Not expected: the presets are valid. Fall back to the sphere.
-            Err(e) => (
-                Preset::Sphere.doc().unwrap_or_else(|_| unreachable_doc()),
-                format!("{REFUSED}{e}"),
-            ),
+            // Not expected: the presets are valid.
+            Err(e) => (SurfaceDoc::unit_square(), format!("{REFUSED}{e}")),
         };
         let mut editor = Self {
             camera: OrbitCamera::default(),
@@ -408,20 +405,4 @@ fn parse_knots(text: &str) -> Result<Vec<f64>, String> {
         .filter(|s| !s.is_empty())
         .map(|s| s.parse::<f64>().map_err(|_| format!("{s:?} is not a number")))
         .collect()
-}
-
-/// The unit bilinear patch: only reached if every preset failed to build.
-fn unreachable_doc() -> SurfaceDoc {
-    let s = armature::surface::NurbsSurface::new(
-        1,
-        1,
-        vec![0.0, 0.0, 1.0, 1.0],
-        vec![0.0, 0.0, 1.0, 1.0],
-        vec![vec![glam::DVec3::ZERO, glam::DVec3::Z], vec![glam::DVec3::X, glam::DVec3::ONE]],
-        None,
-    );
-    match s {
-        Ok(s) => SurfaceDoc::from_surface(&s),
-        Err(e) => panic!("the unit bilinear patch is valid: {e}"),
-    }
 }

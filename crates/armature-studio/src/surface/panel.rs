@@ -139,7 +139,9 @@ impl SurfaceEditor {
             let label = ui.label(format!("degree {n}"));
             let mut p = self.doc.degree(dir);
             if ui.add(DragValue::new(&mut p).range(1..=12)).labelled_by(label.id).changed() {
-                self.edit(&format!("degree {n} = {p}"), |d| d.set_degree(dir, p));
+                self.edit(&format!("degree {n} = {p} (knots {n} now clamped uniform)"), |d| {
+                    d.set_degree(dir, p)
+                });
             }
             if ui.button(format!("clamped uniform {n}")).clicked() {
                 self.edit(&format!("clamped uniform knots {n}"), |d| d.clamp_uniform_knots(dir));
