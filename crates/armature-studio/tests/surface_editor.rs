@@ -407,3 +407,20 @@ fn snapshot_of_the_torus_with_iso_curves() {
     assert_eq!(&image.get_pixel(c.x as u32, c.y as u32).0[..3], &BACKGROUND);
     h.snapshot("surface_torus");
 }
+
+#[test]
+fn snapshot_of_the_banked_track_resampled_as_a_catmull_rom_grid() {
+    let mut h = gpu_studio();
+    h.get_by_label("preset").click();
+    h.run();
+    h.get_by_label("banked track (Catmull-Rom grid through 32×5 samples)").click();
+    h.run();
+    h.remove_cursor();
+    h.run();
+    assert_eq!(h.state().surface.preset(), Preset::Track);
+    // Closed along the track: 32 rows of samples, 5 across.
+    let (rows, cols) = h.state().surface.doc().grid_size();
+    // A bicubic with double interior knots: 2 control points per segment, plus 2.
+    assert_eq!((rows, cols), (2 * 32 + 2, 2 * 4 + 2));
+    h.snapshot("surface_track");
+}
