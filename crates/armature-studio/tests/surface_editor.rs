@@ -60,6 +60,10 @@ fn dragging_a_control_point_moves_it_in_the_view_plane_and_the_surface_follows()
     let rect = h.state().surface.view_rect().expect("the view was drawn");
     let p0 = screen_pos(&h, ij);
     assert!(rect.shrink(20.0).contains(p0), "{p0:?} in {rect:?}");
+    // Hovering within the pick radius highlights the point.
+    h.hover_at(p0 + vec2(3.0, -2.0));
+    h.run();
+    assert_eq!(h.state().surface.hovered(), Some(ij));
     let p1 = p0 + vec2(60.0, -40.0);
     drag(&mut h, p0, p1);
 
@@ -246,6 +250,47 @@ fn a_too_high_degree_is_refused_and_a_bad_weight_too() {
     );
     assert_eq!(h.state().surface.description(), sphere);
     h.get_by_label_contains("refused: degree 5 in v");
+
+    // Select a control point by clicking it, then edit its weight.
+    let p = screen_pos(&h, (4, 2));
+    h.hover_at(p);
+    h.run();
+    h.event(Event::PointerButton {
+        pos: p,
+        button: PointerButton::Primary,
+        pressed: true,
+        modifiers: Modifiers::NONE,
+    });
+    h.event(Event::PointerButton {
+        pos: p,
+        button: PointerButton::Primary,
+        pressed: false,
+        modifiers: Modifiers::NONE,
+    });
+    h.run();
+    assert_eq!(h.state().surface.selected(), Some((4, 2)));
+    let w0 = h.state().surface.doc().weight(4, 2).unwrap();
+    h.get_by_role_and_label(Role::SpinButton, "weight").set_value_accesskit(0.0);
+    h.run();
+    assert!(
+        h.state().surface.message().starts_with("refused: "),
+        "{}",
+        h.state().surface.message()
+    );
+    assert_eq!(h.state().surface.description(), sphere);
+    h.get_by_role_and_label(Role::SpinButton, "weight").set_value_accesskit(3.0);
+    h.run();
+    assert_eq!(h.state().surface.doc().weight(4, 2), Some(3.0));
+    assert_ne!(w0, 3.0);
+    // A heavier weight pulls the surface towards that point.
+    let (old, new) = (nurbs(&sphere), nurbs(&h.state().surface.description()));
+    let cp = old.control_points()[4][2];
+    // (Off the point itself: at (0.5, 0.5) the sphere passes through it.)
+    let (u, v) = (0.4, 0.35);
+    assert!(new.point(u, v).distance(cp) < old.point(u, v).distance(cp) - 1e-3);
+
+    h.state_mut().surface.undo();
+    assert_eq!(h.state().surface.description(), sphere);
     h.state_mut().surface.undo();
     assert_eq!(h.state().surface.description(), original);
 }

@@ -278,6 +278,12 @@ impl SurfaceEditor {
         self.selected
     }
 
+    /// The control point under the cursor (highlighted), or being dragged.
+    #[must_use]
+    pub fn hovered(&self) -> Option<(usize, usize)> {
+        self.hovered
+    }
+
     /// The preset last chosen.
     #[must_use]
     pub fn preset(&self) -> Preset {
