@@ -167,7 +167,8 @@ fn track() -> Result<NurbsSurface, String> {
     resample(&t, TRACK_SAMPLES.0, TRACK_SAMPLES.1, true)
 }
 
-fn heightmap() -> Result<NurbsSurface, String> {
+/// The analytic tile the height-map preset samples.
+fn heightmap_tile() -> Result<HeightMapTile, String> {
     let field = HeightField::new(
         vec![
             Wave::sin(0.3, 1.7, 0.6, 0.2),
@@ -177,8 +178,11 @@ fn heightmap() -> Result<NurbsSurface, String> {
         0.0,
     )
     .map_err(|e| e.to_string())?;
-    let tile = HeightMapTile::new(field, (-1.5, 1.5), (-1.5, 1.5)).map_err(|e| e.to_string())?;
-    resample(&tile, HEIGHTMAP_SAMPLES.0, HEIGHTMAP_SAMPLES.1, false)
+    HeightMapTile::new(field, (-1.5, 1.5), (-1.5, 1.5)).map_err(|e| e.to_string())
+}
+
+fn heightmap() -> Result<NurbsSurface, String> {
+    resample(&heightmap_tile()?, HEIGHTMAP_SAMPLES.0, HEIGHTMAP_SAMPLES.1, false)
 }
 
 #[cfg(test)]
@@ -201,16 +205,7 @@ mod tests {
         }
         // A Catmull-Rom grid passes through its samples at integer parameters.
         let s = Preset::HeightMap.surface().unwrap();
-        let field = HeightField::new(
-            vec![
-                Wave::sin(0.3, 1.7, 0.6, 0.2),
-                Wave::cos(0.15, -0.8, 2.3, 0.0),
-                Wave::sin(0.05, 5.0, 4.0, 1.0),
-            ],
-            0.0,
-        )
-        .unwrap();
-        let tile = HeightMapTile::new(field, (-1.5, 1.5), (-1.5, 1.5)).unwrap();
+        let tile = heightmap_tile().unwrap();
         let p = s.point(3.0, 7.0);
         let q = tile.point(3.0 / 15.0, 7.0 / 15.0);
         assert!((p - q).length() < 1e-12, "{p} vs {q}");
