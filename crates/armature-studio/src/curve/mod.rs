@@ -370,6 +370,14 @@ impl CurveEditor {
 
     /// Draws the editor into the rest of the window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
+        // The panels are laid out before the canvas, so an edit made on the
+        // canvas would show in them only with the next event: redo the pass.
+        let before = (
+            self.doc.clone(),
+            self.message.clone(),
+            self.history.can_undo(),
+            self.history.can_redo(),
+        );
         self.shortcuts(ui);
         let kv = self.doc.curve().knot_vector();
         self.hover_u = self.hover_u.map(|u| kv.clamp_param(u));
@@ -392,6 +400,13 @@ impl CurveEditor {
             self.canvas_ui(ui);
             self.knot_line_ui(ui);
         });
+        let after = (&self.doc, &self.message, self.history.can_undo(), self.history.can_redo());
+        if (&before.0, &before.1, before.2, before.3) != after {
+            // Lay the pass out again with the new state (egui's multi-pass),
+            // and if egui declines, at least draw the next frame soon.
+            ui.ctx().request_discard("the curve changed after the panels were laid out");
+            ui.ctx().request_repaint();
+        }
     }
 }
 
