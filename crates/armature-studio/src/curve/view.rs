@@ -19,22 +19,11 @@ pub(super) const KNOT_LINE_H: f32 = 60.0;
 /// Longest comb tooth, in points.
 const COMB_PX: f64 = 70.0;
 
-/// The colour of control point `i` (and of its basis function).
+/// The colour of control point `i` (and of its basis function): the same
+/// palette as the SVG figures (`armature_plot::plot::PALETTE`).
 #[must_use]
 pub fn palette(i: usize) -> Color32 {
-    const P: [Color32; 10] = [
-        Color32::from_rgb(0x4e, 0x79, 0xa7),
-        Color32::from_rgb(0xf2, 0x8e, 0x2b),
-        Color32::from_rgb(0xe1, 0x57, 0x59),
-        Color32::from_rgb(0x76, 0xb7, 0xb2),
-        Color32::from_rgb(0x59, 0xa1, 0x4f),
-        Color32::from_rgb(0xed, 0xc9, 0x48),
-        Color32::from_rgb(0xb0, 0x7a, 0xa1),
-        Color32::from_rgb(0xff, 0x9d, 0xa7),
-        Color32::from_rgb(0x9c, 0x75, 0x5f),
-        Color32::from_rgb(0xba, 0xb0, 0xac),
-    ];
-    P[i % P.len()]
+    Color32::from_hex(armature_plot::plot::palette(i)).unwrap_or(Color32::GRAY)
 }
 
 /// Model ↔ screen: `screen = rect centre + (p − center) · scale`, y up.
