@@ -1,8 +1,9 @@
 //! Undo and redo for a document that is a plain value.
 //!
 //! Editors keep their document as one value (`T: Clone + PartialEq`) and call
-//! [`History::record`] with the state *before* each edit. A drag records once,
-//! when it starts, so undo takes the whole drag back in one step.
+//! [`History::record_change`] with the state *before* each edit and the state
+//! after it. A drag commits once, when it ends, so undo takes the whole drag
+//! back in one step.
 
 /// Undo and redo stacks of whole document states.
 #[derive(Debug, Clone)]
@@ -36,6 +37,18 @@ impl<T: Clone + PartialEq> History<T> {
             self.undo.remove(0);
         }
         self.redo.clear();
+    }
+
+    /// Records `before` if the edit changed anything, i.e. if it differs
+    /// from `current`, the state after the edit. Returns whether it recorded.
+    /// Every editor commits its edits through this one check, so an edit that
+    /// changed nothing (a click on a point, a refused drag) is no undo step.
+    pub fn record_change(&mut self, before: T, current: &T) -> bool {
+        if before == *current {
+            return false;
+        }
+        self.record(before);
+        true
     }
 
     /// Steps back: `current` becomes the last recorded state. Returns whether
@@ -102,6 +115,15 @@ mod tests {
         assert!(h.redo(&mut doc));
         assert_eq!(doc, 3);
         assert!(!h.redo(&mut doc));
+    }
+
+    #[test]
+    fn an_edit_that_changed_nothing_is_no_undo_step() {
+        let mut h = History::default();
+        assert!(!h.record_change(7, &7));
+        assert!(!h.can_undo());
+        assert!(h.record_change(7, &8));
+        assert_eq!(h.undo_len(), 1);
     }
 
     #[test]

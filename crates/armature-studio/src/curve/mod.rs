@@ -166,9 +166,8 @@ impl CurveEditor {
 
     /// Replaces the document by `doc` (one undo step) and fits the view to it.
     pub fn load_doc(&mut self, doc: CurveDoc) {
-        if doc != self.doc {
-            self.history.record(std::mem::replace(&mut self.doc, doc));
-        }
+        let before = std::mem::replace(&mut self.doc, doc);
+        self.history.record_change(before, &self.doc);
         self.after_load();
     }
 
@@ -296,8 +295,7 @@ impl CurveEditor {
         let before = self.doc.clone();
         match f(&mut self.doc) {
             Ok(()) => {
-                if before != self.doc {
-                    self.history.record(before);
+                if self.history.record_change(before, &self.doc) {
                     self.desc_stale = true;
                     self.desc_edited = false;
                 }
@@ -329,9 +327,7 @@ impl CurveEditor {
 
     fn finish_field_edit(&mut self) {
         if let Some(before) = self.field_before.take() {
-            if before != self.doc {
-                self.history.record(before);
-            }
+            self.history.record_change(before, &self.doc);
         }
     }
 

@@ -272,8 +272,7 @@ impl CurveEditor {
     /// Ends a drag: records the state before it, once, if it changed anything.
     pub(super) fn finish_drag(&mut self) {
         if let Some(before) = self.drag_before.take() {
-            if before != self.doc {
-                self.history.record(before);
+            if self.history.record_change(before, &self.doc) {
                 self.desc_stale = true;
                 match self.drag {
                     Some(Drag::Point { index, .. }) => self.status(format!("moved P{index}")),

@@ -69,6 +69,9 @@ pub struct SurfaceEditor {
     selected: Option<(usize, usize)>,
     hovered: Option<(usize, usize)>,
     drag: Option<DragMode>,
+    /// The document when the current point drag started (committed as one
+    /// undo step when it ends).
+    drag_before: Option<SurfaceDoc>,
     screen_points: Vec<((usize, usize), egui::Pos2)>,
     view_rect: Option<egui::Rect>,
     has_gpu: bool,
@@ -109,6 +112,7 @@ impl SurfaceEditor {
             selected: None,
             hovered: None,
             drag: None,
+            drag_before: None,
             screen_points: Vec::new(),
             view_rect: None,
             has_gpu: render_state.is_some(),
@@ -185,9 +189,7 @@ impl SurfaceEditor {
         let before = self.doc.clone();
         match edit(&mut self.doc) {
             Ok(()) => {
-                if self.doc != before {
-                    self.history.record(before);
-                }
+                self.history.record_change(before, &self.doc);
                 self.message = format!("ok: {what}");
                 self.document_changed();
             }
@@ -201,9 +203,7 @@ impl SurfaceEditor {
     /// Replaces the whole document (preset, load), undoably, and frames it.
     fn replace(&mut self, doc: SurfaceDoc, message: String) {
         let before = std::mem::replace(&mut self.doc, doc);
-        if self.doc != before {
-            self.history.record(before);
-        }
+        self.history.record_change(before, &self.doc);
         self.selected = None;
         self.message = message;
         self.frame_camera();

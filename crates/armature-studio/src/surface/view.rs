@@ -36,8 +36,8 @@ impl SurfaceEditor {
             } else if let Some(index) = self.pick(origin) {
                 self.selected = Some(index);
                 self.doc.point(index.0, index.1).map(|start| {
-                    // The drag is one undo step: record the state at its start.
-                    self.history.record(self.doc.clone());
+                    // The drag is one undo step, committed when it ends.
+                    self.drag_before = Some(self.doc.clone());
                     DragMode::Point {
                         index,
                         start,
@@ -73,6 +73,9 @@ impl SurfaceEditor {
         }
         if response.drag_stopped() {
             self.drag = None;
+            if let Some(before) = self.drag_before.take() {
+                self.history.record_change(before, &self.doc);
+            }
         }
         if response.clicked() {
             self.selected = response.interact_pointer_pos().and_then(|p| self.pick(p));
