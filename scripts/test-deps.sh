@@ -5,7 +5,9 @@
 # The differential tests run our curves and surfaces against OpenNURBS (rhino3dm) and
 # geomdl through Python; they are part of the suite, never skipped, so the
 # Python packages are installed first; so is the Khronos glTF validator (npm
-# package gltf-validator, tests/gltf) that checks every glTF file we write.
+# package gltf-validator, tests/gltf) that checks every glTF file we write,
+# and three.js (npm package three, tests/gltf) that plays the morph-target
+# animations we bake.
 # The studio's tests (crates/armature-studio/tests) drive the app with
 # egui_kittest and render snapshots with wgpu on mesa's software Vulkan
 # adapter (llvmpipe): the Debian packages below provide it and what the
@@ -32,7 +34,7 @@ if ! "$PY" -c 'import rhino3dm, geomdl, trimesh, PIL' 2>/dev/null; then
         || "$PY" -m pip install --quiet --disable-pip-version-check --break-system-packages \
             -r tests/oracle/requirements.txt
 fi
-if [ ! -d tests/gltf/node_modules/gltf-validator ]; then
-    echo "installing the glTF validator (npm ci --prefix tests/gltf)" >&2
+if [ ! -d tests/gltf/node_modules/gltf-validator ] || [ ! -d tests/gltf/node_modules/three ]; then
+    echo "installing the glTF validator and three.js (npm ci --prefix tests/gltf)" >&2
     npm ci --prefix tests/gltf --no-audit --no-fund --loglevel=error
 fi

@@ -290,7 +290,7 @@ mod tests {
             d.knots.windows(2).map(|w| w[1] - w[0]).filter(|&s| s > 0.0).collect();
         let (min, max) = spans.iter().fold((f64::MAX, 0.0f64), |(a, b), &s| (a.min(s), b.max(s)));
         assert!(max > 2.0 * min, "knots should be non-uniform: {min} .. {max}");
-        assert!(c.knot_vector().distinct().iter().any(|&(_, m)| m == 2), "one doubled knot");
+        assert!(c.knot_vector().distinct().any(|(_, m)| m == 2), "one doubled knot");
         let _ = d.curvo();
     }
 
@@ -312,7 +312,7 @@ mod tests {
             let (min, max) =
                 spans.iter().fold((f64::MAX, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
             assert!(max > 1.5 * min, "knots should be non-uniform: {min} .. {max}");
-            assert!(kv.distinct().iter().any(|&(_, m)| m == 2), "one doubled knot");
+            assert!(kv.distinct().any(|(_, m)| m == 2), "one doubled knot");
         }
         // The terrain net keeps S_u and S_v far from parallel: the normal is
         // well conditioned everywhere (the agreement check needs it).

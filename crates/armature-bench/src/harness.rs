@@ -47,6 +47,10 @@ pub struct Case {
     /// hand (see the area's docs), for the compute bound the table prints
     /// beside the measurement; `None` where nobody counted.
     pub flops: Option<f64>,
+    /// What the case measured besides time, for the JSON record's note (a
+    /// simulation's peak stretch at the settings timed, for example);
+    /// `None` for pure evaluation cases.
+    pub measured: Option<String>,
 }
 
 impl std::fmt::Debug for Case {
@@ -398,15 +402,21 @@ pub fn run_case(mut case: Case, runs: usize) -> Outcome {
         peer: case.peer.as_ref().map(|p| p.name.to_owned()),
         peer_ns: peer_stats.map(|s| s.median),
         speedup: peer_stats.map(|s| s.median / ours.median),
-        note: case.flops.map(|f| {
-            format!(
-                "{f:.0} flop per evaluation; compute bound {:.2} ns at this build's \
-                 {PEAK_FLOP_PER_NS:.1} flop/ns, {:.2} ns at {AVX2_FMA_FLOP_PER_NS:.1} flop/ns \
-                 (AVX2+FMA)",
-                bound_ns(f),
-                f / AVX2_FMA_FLOP_PER_NS
-            )
-        }),
+        note: {
+            let bound = case.flops.map(|f| {
+                format!(
+                    "{f:.0} flop per evaluation; compute bound {:.2} ns at this build's \
+                     {PEAK_FLOP_PER_NS:.1} flop/ns, {:.2} ns at {AVX2_FMA_FLOP_PER_NS:.1} flop/ns \
+                     (AVX2+FMA)",
+                    bound_ns(f),
+                    f / AVX2_FMA_FLOP_PER_NS
+                )
+            });
+            match (bound, case.measured.take()) {
+                (Some(b), Some(m)) => Some(format!("{b}; {m}")),
+                (b, m) => b.or(m),
+            }
+        },
     };
     Outcome { record, ours, peer: peer_stats, note: case.note, flops: case.flops }
 }

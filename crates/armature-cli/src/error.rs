@@ -194,6 +194,22 @@ pub(crate) enum CliError {
         /// What it is and why the command would write it.
         why: String,
     },
+    /// A simulation description is well-formed but a field is out of range.
+    #[error("{}: {source}", path.display())]
+    SimFile {
+        /// The file.
+        path: PathBuf,
+        /// The field and reason (boxed: keeps every `Result<_, CliError>` small).
+        source: Box<DescError>,
+    },
+    /// A simulation step failed.
+    #[error("{}: simulation: {message}", path.display())]
+    Sim {
+        /// The description file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
     /// A built-in gallery curve failed to build (a bug, not a user error).
     #[error("gallery figure {name}: {message}")]
     Gallery {
@@ -234,7 +250,9 @@ impl CliError {
             | CliError::Usage { .. }
             | CliError::Model { .. }
             | CliError::Limit { .. }
-            | CliError::WouldReplace { .. } => 2,
+            | CliError::WouldReplace { .. }
+            | CliError::SimFile { .. }
+            | CliError::Sim { .. } => 2,
             CliError::Write { .. } | CliError::Gallery { .. } => 1,
         }
     }

@@ -1,6 +1,7 @@
 //! `armature gallery`: one SVG plot and JSON description per curve technique,
-//! the surfaces of [`crate::gallery_surfaces`] (mesh, PNG, scene file), and an
-//! `index.html` showing them all.
+//! the surfaces of [`crate::gallery_surfaces`] (mesh, PNG, scene file), the
+//! simulations of [`crate::gallery_sim`] (animated mesh, PNG, description),
+//! and an `index.html` showing them all.
 //!
 //! Every figure is built from its [`CurveDescription`], the same data that is
 //! written next to it, so each JSON file is exactly what `armature eval`
@@ -69,8 +70,10 @@ pub(crate) fn run(out: &Path) -> Result<(), CliError> {
         }
     }
     crate::gallery_surfaces::write(out, &surfaces)?;
+    let simulations = crate::gallery_sim::write(out)?;
     crate::models::write_models(out)?;
-    write("index.html", &index_html(&entries, &crate::gallery_surfaces::index_section(&surfaces)))
+    let sections = crate::gallery_surfaces::index_section(&surfaces) + &simulations;
+    write("index.html", &index_html(&entries, &sections))
 }
 
 /// Every file the gallery writes, relative to its folder.
@@ -91,6 +94,7 @@ fn output_names(
             format!("{n}.png"),
         ]);
     }
+    names.extend(crate::gallery_sim::output_names());
     names.extend(crate::models::FILES.iter().map(|f| format!("models/{f}")));
     names
 }
@@ -144,8 +148,8 @@ pub(crate) fn entries() -> Result<Vec<Entry>, CliError> {
             CurveDescription::Arc(ArcDescription {
                 center: vec![0.0, 0.0],
                 radius: 1.0,
-                start_angle: 0.0,
-                end_angle: 3.0 * FRAC_PI_2,
+                start_angle_radians: 0.0,
+                end_angle_radians: 3.0 * FRAC_PI_2,
                 x_axis: None,
                 y_axis: None,
             }),
@@ -160,8 +164,8 @@ pub(crate) fn entries() -> Result<Vec<Entry>, CliError> {
                 radii: [2.0, 1.0],
                 x_axis: Some(vec![(PI / 6.0).cos(), (PI / 6.0).sin()]),
                 y_axis: Some(vec![-(PI / 6.0).sin(), (PI / 6.0).cos()]),
-                start_angle: None,
-                end_angle: None,
+                start_angle_radians: None,
+                end_angle_radians: None,
             }),
         )?,
         helix()?,
@@ -692,7 +696,7 @@ fn index_html(entries: &[Entry], surfaces: &str) -> String {
 </head>
 <body>
 <h1>armature — gallery: curves</h1>
-<p class="lead"><a href="index.html#surfaces">Surfaces below</a>.</p>
+<p class="lead"><a href="index.html#surfaces">Surfaces</a> and <a href="index.html#simulations">simulations</a> below.</p>
 <p class="lead">Every curve technique of the library, drawn from the JSON description next to it
 (each one is a valid <code>curve</code> for <code>armature eval</code>). Knots are marked on the
 curves as hollow diamonds; the lower panels plot the basis functions over the domain, coloured

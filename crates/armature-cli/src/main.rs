@@ -6,6 +6,8 @@
 //!                                     --force to replace an existing .bin beside a .gltf)
 //! armature info SCENE                 storage report: description bytes against mesh bytes per level
 //! armature info MODEL                 a mesh file (.glb, .gltf, .obj, .stl): meshes, vertices, triangles, bounds
+//! armature sim FILE -o OUT.glb       bake a cloth, skin, rope or hair description into an animated mesh
+//!                                     (--seconds S, --fps F, --png P, --report R.json)
 //! armature gallery [-o DIR]           write the gallery: curve SVGs, surface meshes and PNG pictures,
 //!                                     and glTF/OBJ/STL models of tessellated surfaces (DIR/models)
 //! ```
@@ -26,6 +28,7 @@ mod error;
 mod eval;
 mod export;
 mod gallery;
+mod gallery_sim;
 mod gallery_surfaces;
 mod inspect;
 mod mesh_cmd;
@@ -34,6 +37,7 @@ mod nesting;
 mod progress;
 mod render;
 mod scene;
+mod sim_cmd;
 
 /// The SVG plot builder, shared with the studio.
 use armature_plot::plot;
@@ -135,9 +139,29 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Bake a simulation description into an animated mesh file.
+    ///
+    /// FILE (`.json` or `.toml`) describes one simulation: `kind` = `cloth`
+    /// (a surface or rectangle, grid, fabric, mass, pins, tethers), `skin`,
+    /// `rope` (a curve or endpoints, links, pins) or `hair` (a surface and
+    /// roots, length, segments), with gravity, solver settings, thickness,
+    /// colliders (plane, sphere, capsule, lathe, mesh), friction, wind,
+    /// drags over time and self-collision; the format is documented in the
+    /// library's `armature::desc::sim`. The simulation is stepped once per
+    /// frame of 1/F s (the solver's substeps inside) for round(S·F) + 1
+    /// frames, frame 0 the initial state. A `.glb` or `.gltf` OUT holds
+    /// the frames as morph targets and a weights animation (cloth and skin
+    /// as their lattice triangles, rope and hair as a six-sided tube per
+    /// strand), with sphere colliders as still meshes; `.obj` and `.stl`
+    /// get the last frame. Inputs are bounded before any work: frames at
+    /// most max_morph_frames (4096), particles × substeps per frame ×
+    /// frames at most 2^30. A bad file exits with code 2 naming the field.
+    Sim(sim_cmd::SimArgs),
     /// Write the gallery: an SVG plot and JSON description of every curve
     /// technique, a `.glb`, PNG picture and scene file of every surface
-    /// technique, glTF/OBJ/STL models under `models/`, and an index.html
+    /// technique, the simulations of examples/sim (an animated `.glb`, a PNG
+    /// of the last frame, the description; an SVG plot of the drape's
+    /// stretch and energy), glTF/OBJ/STL models under `models/`, and an index.html
     /// showing them all.
     Gallery {
         /// Output directory (created if missing).
@@ -159,6 +183,7 @@ fn main() -> ExitCode {
         Command::Info { scene, resolution, lod, json } => {
             mesh_cmd::run_info(&scene, resolution, lod as usize, json)
         }
+        Command::Sim(args) => sim_cmd::run(&args),
         Command::Gallery { out } => gallery::run(&out),
     };
     match result {

@@ -77,7 +77,7 @@ pub fn xy2(p: DVec2) -> [f64; 2] {
 pub fn params(kv: &KnotVector) -> Vec<f64> {
     let (a, b) = kv.domain();
     let mut u: Vec<f64> = (0..=SAMPLES).map(|i| a + (b - a) * i as f64 / SAMPLES as f64).collect();
-    u.extend(kv.distinct().into_iter().map(|(k, _)| k).filter(|k| *k >= a && *k <= b));
+    u.extend(kv.distinct().map(|(k, _)| k).filter(|k| *k >= a && *k <= b));
     u.sort_by(f64::total_cmp);
     u.dedup();
     u
@@ -132,7 +132,6 @@ pub fn curve_panel<P: ControlPoint>(
     let (a, b) = kv.domain();
     let knots: Vec<[f64; 2]> = kv
         .distinct()
-        .into_iter()
         .filter(|(k, _)| *k >= a && *k <= b)
         .map(|(k, _)| proj(curve.point(k)))
         .collect();
@@ -149,8 +148,7 @@ pub fn curve_panel<P: ControlPoint>(
 /// shown on the tick, or once in the axis label when all interior knots share it.
 pub fn basis_frame(title: &str, kv: &KnotVector, var: &str) -> Plot {
     let (a, b) = kv.domain();
-    let knots: Vec<(f64, usize)> =
-        kv.distinct().into_iter().filter(|(k, _)| *k >= a && *k <= b).collect();
+    let knots: Vec<(f64, usize)> = kv.distinct().filter(|(k, _)| *k >= a && *k <= b).collect();
     let interior: Vec<usize> =
         knots.iter().filter(|(k, _)| *k > a && *k < b).map(|(_, m)| *m).collect();
     let common = interior.first().copied().filter(|m| interior.iter().all(|x| x == m));

@@ -494,4 +494,209 @@ pub enum MeshError {
         /// The largest coordinate magnitude of the surface's samples.
         magnitude: f64,
     },
+    /// An animation of a scene to export does not fit its node's mesh, or
+    /// its times or frames are invalid (wrapped in [`MeshError::InvalidNode`]
+    /// naming the node).
+    #[error(transparent)]
+    Animation(#[from] AnimationError),
+}
+
+/// What was wrong with an animation given to the exporter
+/// ([`crate::io::MorphAnimation`]). Messages name the field, the frame and
+/// vertex, and the value.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum AnimationError {
+    /// No keyframes at all.
+    #[error("{animation:?}: an animation needs at least one keyframe, times is empty")]
+    NoFrames {
+        /// The animation's name.
+        animation: String,
+    },
+    /// A keyframe time is NaN or infinite.
+    #[error("{animation:?}: times[{index}] = {value} is not finite")]
+    TimeNotFinite {
+        /// The animation's name.
+        animation: String,
+        /// The keyframe.
+        index: usize,
+        /// The time given.
+        value: f32,
+    },
+    /// A keyframe time is not after the one before it.
+    #[error("{animation:?}: times must be strictly increasing: times[{index}] = {value} <= times[{prev_index}] = {prev}", prev_index = index - 1)]
+    TimesNotIncreasing {
+        /// The animation's name.
+        animation: String,
+        /// The keyframe whose time is too small (at least 1).
+        index: usize,
+        /// Its time.
+        value: f32,
+        /// The time before it.
+        prev: f32,
+    },
+    /// Frames given for an attribute do not match the keyframes: one per time.
+    #[error("{animation:?}: {attribute} has {got} frames but times has {expected} keyframes")]
+    FrameCount {
+        /// The animation's name.
+        animation: String,
+        /// `"positions"` or `"normals"`.
+        attribute: &'static str,
+        /// The number of keyframes (`times.len()`).
+        expected: usize,
+        /// The number of frames given.
+        got: usize,
+    },
+    /// A frame does not hold one value per vertex of the mesh.
+    #[error("{animation:?}: {attribute}[{frame}] has {got} vertices but the mesh has {expected}")]
+    FrameLength {
+        /// The animation's name.
+        animation: String,
+        /// `"positions"` or `"normals"`.
+        attribute: &'static str,
+        /// The frame.
+        frame: usize,
+        /// The mesh's vertex count.
+        expected: usize,
+        /// The frame's length.
+        got: usize,
+    },
+    /// A frame holds NaN or infinity.
+    #[error("{animation:?}: {attribute}[{frame}][{vertex}] is not finite: {value:?}")]
+    NotFinite {
+        /// The animation's name.
+        animation: String,
+        /// `"positions"` or `"normals"`.
+        attribute: &'static str,
+        /// The frame.
+        frame: usize,
+        /// The vertex.
+        vertex: usize,
+        /// The value given.
+        value: [f32; 3],
+    },
+    /// Frame 0 is not the mesh it animates: the mesh is the first frame.
+    #[error("{animation:?}: frame 0 must be the node's mesh, but {attribute}[0][{vertex}] = {frame:?} differs from the mesh's {mesh:?}")]
+    FirstFrameNotMesh {
+        /// The animation's name.
+        animation: String,
+        /// `"positions"` or `"normals"`.
+        attribute: &'static str,
+        /// The first vertex that differs.
+        vertex: usize,
+        /// Its value in frame 0.
+        frame: [f32; 3],
+        /// Its value in the mesh.
+        mesh: [f32; 3],
+    },
+    /// Normals are animated but the mesh has none to start from.
+    #[error("{animation:?}: normals has {frames} frames but the mesh has no normals")]
+    NormalsWithoutMeshNormals {
+        /// The animation's name.
+        animation: String,
+        /// The number of normal frames given.
+        frames: usize,
+    },
+}
+
+/// What was wrong with the data given to a simulation (particles,
+/// constraints, cloth, skin, rope and hair builders, drag handles, wind) or
+/// with a time step.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// An option or argument (compliance, stiffness, density, grid size, …)
+    /// is out of its range.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// The input asks for more than the [`crate::limits::Limits`] in force
+    /// allow (particles, constraints, substeps).
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+    /// A time step that is NaN, infinite, zero, negative or above the
+    /// largest step the solver takes ([`crate::sim::MAX_TIME_STEP`]).
+    #[error("time step dt = {dt} s must be finite, positive and at most {max} s")]
+    TimeStep {
+        /// The step given, in seconds.
+        dt: f32,
+        /// The largest step allowed, in seconds.
+        max: f32,
+    },
+    /// An index (particle, constraint end, pin, grid cell, triangle corner)
+    /// past the end of what it indexes.
+    #[error("{field} = {index} is out of range for {count} {what}")]
+    IndexOutOfRange {
+        /// The argument or field holding the index (`"pins[2].u"`,
+        /// `"constraints[7].j"`, `"particle"`).
+        field: String,
+        /// The index given.
+        index: usize,
+        /// How many there are.
+        count: usize,
+        /// What is counted (`"particles"`, `"grid columns"`).
+        what: &'static str,
+    },
+    /// A position, velocity or target point with a NaN or infinite coordinate.
+    #[error("{field}[{index}] must be finite, got {value:?}")]
+    NotFinite {
+        /// `"positions"`, `"velocities"`, `"targets"`, `"surface point"`, ….
+        field: &'static str,
+        /// Index into that array.
+        index: usize,
+        /// The coordinates given.
+        value: [f32; 3],
+    },
+    /// A mass that is negative, NaN or infinite (zero pins the particle).
+    #[error("masses[{index}] must be non-negative and finite (0 pins the particle), got {value}")]
+    Mass {
+        /// Particle index.
+        index: usize,
+        /// The mass given, in kg.
+        value: f32,
+    },
+    /// Two arrays that must have one entry per particle differ in length.
+    #[error("{field} has {got} entries but there are {expected} particles")]
+    Count {
+        /// The array (`"masses"`).
+        field: &'static str,
+        /// Entries expected.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
+    /// A constraint that joins a particle to itself.
+    #[error("constraints[{constraint}] joins particle {particle} to itself")]
+    SameParticle {
+        /// Constraint index.
+        constraint: usize,
+        /// The particle.
+        particle: usize,
+    },
+    /// A rest length that is zero (for a two-particle constraint), negative
+    /// or not finite.
+    #[error("constraints[{constraint}].rest must be {expected}, got {value}")]
+    RestLength {
+        /// Constraint index.
+        constraint: usize,
+        /// What it must be (`"positive and finite"`, or `"non-negative and
+        /// finite"` for an attachment).
+        expected: &'static str,
+        /// The rest length given, in metres.
+        value: f32,
+    },
+    /// A compliance that is negative or not finite.
+    #[error("constraints[{constraint}].compliance must be non-negative and finite, got {value}")]
+    Compliance {
+        /// Constraint index.
+        constraint: usize,
+        /// The compliance given, in m/N.
+        value: f32,
+    },
+    /// A surface or curve the simulation samples produced a non-finite point
+    /// or could not be sampled.
+    #[error("{what}")]
+    Sample {
+        /// What went wrong, and where.
+        what: String,
+    },
 }

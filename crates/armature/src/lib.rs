@@ -31,9 +31,14 @@
 //!   and STL export of scenes of meshes, and bounds-checked import.
 //! * [`desc`] (feature `serde`, on by default) — curves and surfaces as
 //!   plain data (JSON, TOML) that validate into the objects above, and back.
+//! * [`sim`] — particles and the XPBD solver (Macklin et al. 2016, 2019):
+//!   coloured distance constraints, substeps, compliance and damping; cloth
+//!   from any surface, skin on a moving surface, rope and hair, a drag
+//!   handle with a capped force, and wind.
 //! * [`limits`] — [`Limits`], the resource policy every constructor, loader
 //!   and the tessellator check before they allocate, and [`LimitError`].
-//! * [`error`] — the error families of curves, surfaces and meshes.
+//! * [`error`] — the error families of curves, surfaces, meshes and
+//!   simulations.
 //! * [`math`] — the [`Vector`] and [`ControlPoint`] traits that make curves
 //!   generic over 2-D and 3-D points and their homogeneous forms.
 //! * [`rng`] — [`rng::SplitMix64`], the one seeded generator (height-map
@@ -52,12 +57,14 @@
 //! Constructors validate their input once and answer a typed,
 //! `#[non_exhaustive]` error whose message names the field and value:
 //! [`CurveError`] for curves, [`SurfaceError`] for surfaces, [`MeshError`]
-//! for tessellation and mesh files, and [`desc::DescError`] for
+//! for tessellation and mesh files (wrapping an [`AnimationError`] for an
+//! animation given to the exporter), [`SimError`] for simulations and
+//! their time steps, and [`desc::DescError`] for
 //! descriptions (the field path, wrapping the curve or surface error). Each
 //! of the first three has a `Limit` variant carrying a [`LimitError`] when
 //! the input asks for more than [`Limits::current`] allows (degree, control
 //! points, sections, track frames, vertices, file and decoded bytes,
-//! nesting); a program raises a limit for its own work with
+//! nesting, morph-animation frames); a program raises a limit for its own work with
 //! [`Limits::scope`], a file never can. Evaluation on a validated object
 //! never panics and never returns NaN for finite input.
 //!
@@ -84,9 +91,10 @@ pub mod limits;
 pub mod math;
 pub mod mesh;
 pub mod rng;
+pub mod sim;
 pub mod surface;
 pub(crate) mod validate;
 
-pub use error::{CurveError, MeshError, ParameterError, SurfaceError};
+pub use error::{AnimationError, CurveError, MeshError, ParameterError, SimError, SurfaceError};
 pub use limits::{LimitError, Limits};
 pub use math::{ControlPoint, Vector};

@@ -85,6 +85,26 @@ pub struct Limits {
     /// The most waves of a height field (every evaluation sums all of them);
     /// default 4 096 (seeded mountains make at most 24 × 64 = 1 536).
     pub max_waves: usize,
+    /// The most keyframes of one morph-target animation, written or read
+    /// ([`crate::io::MorphAnimation`]). A baked animation has one morph
+    /// target per frame after the first, and its weights output holds one
+    /// weight per target per keyframe, so it grows as frames²: default
+    /// 4 096 (64 MiB of weights; 136 s at 30 frames per second). The
+    /// frames' vertex data is bounded by
+    /// [`max_decoded_bytes`](Limits::max_decoded_bytes) as well.
+    pub max_morph_frames: usize,
+    /// The most particles of one simulation (cloth, skin, rope, hair or a
+    /// hand-built [`crate::sim::Solver`]); default 2²⁰ = 1 048 576 (a
+    /// 1024 × 1024 cloth, about 40 MiB of state).
+    pub max_particles: usize,
+    /// The most constraints of one simulation; default 2²³ = 8 388 608
+    /// (a cloth lattice has about six per particle).
+    pub max_constraints: usize,
+    /// The most substeps one [`crate::sim::Solver::step`] takes; default
+    /// 1 024. The solver raises the substep count of a long step so that no
+    /// substep is longer than its cap (1/240 s by default), and refuses a
+    /// step that would need more substeps than this.
+    pub max_substeps: usize,
 }
 
 impl Limits {
@@ -102,6 +122,10 @@ impl Limits {
         max_decoded_bytes: 1 << 30,
         max_nesting: 128,
         max_waves: 1 << 12,
+        max_morph_frames: 1 << 12,
+        max_particles: 1 << 20,
+        max_constraints: 1 << 23,
+        max_substeps: 1 << 10,
     };
 
     /// The limits in force on this thread: [`Limits::DEFAULT`] unless a

@@ -1,9 +1,11 @@
 //! Every kind of glTF file `armature::io` writes passes the Khronos glTF
 //! validator (npm `gltf-validator`, run by `tests/gltf/validate.mjs`) with no
-//! errors and no warnings. Never skipped: without Node.js or the package it
-//! fails with the install command.
+//! errors and no warnings, morph-target animations included. Never
+//! skipped: without Node.js or the package it fails with the install command.
 
 #![cfg(feature = "io")]
+
+mod morph_grid;
 
 use armature::io::{self, Material, Node, Scene};
 use armature::mesh::{tessellate, Mesh, StripForm, TessellationOptions, Topology};
@@ -62,11 +64,35 @@ fn scenes() -> Vec<(&'static str, Scene)> {
             Node::new("mirrored", sphere_mesh.clone())
                 .with_transform(Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0))),
         );
+    // Morph animations: 30 frames with normals; without normals on a
+    // transformed node; two nodes in one clip (one starting later, one a
+    // fan mesh); a one-frame animation (the still mesh).
+    let (ripple, ripple_anim) = morph_grid::animated("ripple", 30, 0.0, true);
+    let (bare, bare_anim) = morph_grid::animated("bare", 12, 0.0, false);
+    let (late, late_anim) = morph_grid::animated("ripple", 7, 0.25, true);
+    let (still, still_anim) = morph_grid::animated("still", 1, 0.0, true);
+    let animated = Scene::new()
+        .with_node(Node::new("cloth", ripple.clone()).with_morph_animation(ripple_anim.clone()));
+    let shared = Scene::new()
+        .with_node(
+            Node::new("bare", bare)
+                .with_transform(Mat4::from_scale_rotation_translation(
+                    Vec3::splat(2.0),
+                    Quat::from_rotation_x(-1.2),
+                    Vec3::new(0.0, 3.0, 0.0),
+                ))
+                .with_morph_animation(bare_anim),
+        )
+        .with_node(Node::new("fans", ripple.to_triangle_fans()).with_morph_animation(ripple_anim))
+        .with_node(Node::new("late", late).with_morph_animation(late_anim))
+        .with_node(Node::new("still", still).with_morph_animation(still_anim));
     vec![
         ("sphere", Scene::single("sphere", sphere_mesh)),
         ("torus", Scene::single("torus", torus_mesh)),
         ("big torus", Scene::single("big torus", big)),
         ("multi", multi),
+        ("morph ripple", animated),
+        ("morph shared", shared),
     ]
 }
 

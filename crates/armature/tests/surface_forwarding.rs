@@ -1,7 +1,7 @@
 //! Wrappers forward every [`Surface`] method: `AnySurface` of every kind,
 //! `TrackSurface` (ribbon and sweep) and the blanket `&S`, `Box<S>` and
 //! `Arc<S>` impls answer exactly what the inner surface answers — its own
-//! `point`, `normal`, `second_partials`, `closure`, `parameter_breaks` and
+//! `point`, `normal`, `second_partials`, `closure`, `parameter_breaks_into` and
 //! grid samplers, not the trait's defaults.
 #![cfg(feature = "serde")]
 
@@ -53,7 +53,13 @@ fn params(s: &dyn Surface) -> Vec<(f64, f64)> {
 fn assert_forwards(what: &str, outer: &dyn Surface, inner: &dyn Surface) {
     assert_eq!(outer.domain(), inner.domain(), "{what}: domain");
     assert_eq!(outer.closure(), inner.closure(), "{what}: closure");
-    assert_eq!(outer.parameter_breaks(), inner.parameter_breaks(), "{what}: parameter_breaks");
+    let breaks = |s: &dyn Surface| {
+        // Stale contents must be cleared, not appended to.
+        let (mut u, mut v) = (vec![f64::NAN], vec![f64::NAN]);
+        s.parameter_breaks_into(&mut u, &mut v);
+        (u, v)
+    };
+    assert_eq!(breaks(outer), breaks(inner), "{what}: parameter_breaks_into");
     for (u, v) in params(inner) {
         let at = format!("{what} at ({u}, {v})");
         assert_eq!(outer.partials(u, v), inner.partials(u, v), "{at}: partials");
@@ -93,7 +99,7 @@ fn any_surface_of_every_kind_forwards_every_method() {
 }
 
 /// `TrackSurface` used to forward only `domain`, `partials`, `closure` and
-/// `parameter_breaks`, so `point` and `normal` fell back to the trait's
+/// `parameter_breaks_into`, so `point` and `normal` fell back to the trait's
 /// defaults and `second_partials` to `None`.
 #[test]
 fn track_surface_forwards_point_normal_and_second_partials_to_its_track() {

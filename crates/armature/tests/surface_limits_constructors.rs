@@ -250,9 +250,9 @@ fn ruled_and_loft_between_long_catmull_rom_sections_are_exact() {
     // both vectors, each twice.
     let distinct = |c: &NurbsCurve3| {
         let k = c.knot_vector().reparameterized(0.0, 1.0).unwrap();
-        k.distinct().len() - 2
+        k.distinct().count() - 2
     };
-    let union = cs[0].knot_vector().distinct().len() - 2;
+    let union = cs[0].knot_vector().distinct().count() - 2;
     assert!(union > distinct(&c0) && union <= distinct(&c0) + distinct(&c1), "{union}");
     assert_eq!(r.grid_size(), (cs[0].num_control_points(), 2));
     let lofted = loft(&[c0.clone(), c1.clone()], 3).unwrap();

@@ -275,8 +275,8 @@ impl<S: Surface> Surface for Counting<'_, S> {
         self.add(us.len() * vs.len());
         self.inner.sample_points_grid(us, vs, points);
     }
-    fn parameter_breaks(&self) -> (Vec<f64>, Vec<f64>) {
-        self.inner.parameter_breaks()
+    fn parameter_breaks_into(&self, u: &mut Vec<f64>, v: &mut Vec<f64>) {
+        self.inner.parameter_breaks_into(u, v)
     }
     fn normal(&self, u: f64, v: f64) -> DVec3 {
         self.add(1);

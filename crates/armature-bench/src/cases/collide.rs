@@ -235,6 +235,7 @@ fn ray(sc: &Scene, n: usize) -> Result<Case, BenchError> {
     Ok(Case {
         name,
         flops: None,
+        measured: None,
         note: format!(
             "{} triangles, {hits}/{n} rays hit ({peer_wrong} where parry3d misses or hits \
              farther than an f64 reference): MeshBvh::cast_ray(Ray(o, d), inf) (t, point, normal, \
@@ -309,6 +310,7 @@ fn closest_point(sc: &Scene, n: usize) -> Result<Case, BenchError> {
     Ok(Case {
         name,
         flops: None,
+        measured: None,
         note: format!(
             "{} triangles: MeshBvh::closest_point(p) (point, distance, triangle, barycentrics) \
              vs TriMesh::project_local_point_and_get_feature(p)",
@@ -405,6 +407,7 @@ fn sphere_contacts(sc: &Scene, spheres: &Rc<[(Vec3, f32)]>) -> Result<Case, Benc
     Ok(Case {
         name,
         flops: None,
+        measured: None,
         note: format!(
             "{} triangles, {:.1} contacts per sphere: MeshBvh::sphere_contacts_into vs Bvh::intersect_aabb + Triangle::project_local_point per candidate",
             sc.ours.triangle_count(),
@@ -459,6 +462,7 @@ fn deepest(sc: &Scene, spheres: &Rc<[(Vec3, f32)]>) -> Result<Case, BenchError> 
     Ok(Case {
         name,
         flops: None,
+        measured: None,
         note: format!(
             "{} triangles: MeshBvh::sphere_contact(c, r) vs parry3d::query::contact(TriMesh, Ball, 0)",
             sc.ours.triangle_count()
@@ -481,6 +485,7 @@ fn build(sc: &Scene) -> Case {
     Case {
         name: format!("collide/build {}", sc.name),
         flops: None,
+        measured: None,
         note: format!(
             "{} triangles, one build per evaluation: MeshBvh::new(&mesh) vs TriMesh::new \
              (positions converted, Mesh::triangles decoded, on both sides)",

@@ -118,6 +118,7 @@ fn point(inp: &Inputs, is_sorted: bool) -> Result<Case, BenchError> {
         ours,
         peer: Some(Peer { name: CURVO, batch: peer }),
         flops: None,
+        measured: None,
     })
 }
 
@@ -174,6 +175,7 @@ fn points_into(inp: &Inputs, is_sorted: bool) -> Result<Case, BenchError> {
         ours,
         peer: Some(Peer { name: CURVO, batch: peer }),
         flops: None,
+        measured: None,
     })
 }
 
@@ -222,6 +224,7 @@ fn point_d1(inp: &Inputs, is_sorted: bool) -> Result<Case, BenchError> {
         ours,
         peer: Some(Peer { name: CURVO, batch: peer }),
         flops: None,
+        measured: None,
     })
 }
 
@@ -263,5 +266,13 @@ fn basis(inp: &Inputs, d1: bool) -> Case {
             }),
         )
     };
-    Case { name: name.into(), note: note.into(), evals: n, ours, peer: None, flops: None }
+    Case {
+        name: name.into(),
+        note: note.into(),
+        evals: n,
+        ours,
+        peer: None,
+        flops: None,
+        measured: None,
+    }
 }

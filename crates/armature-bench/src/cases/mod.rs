@@ -7,6 +7,7 @@ use crate::harness::{BenchError, Case, Config};
 
 pub mod collide;
 pub mod curve;
+pub mod sim;
 pub mod surface;
 pub mod tess;
 
@@ -25,6 +26,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "surface", build: surface::cases },
     Area { name: "collide", build: collide::cases },
     Area { name: "tess", build: tess::cases },
+    Area { name: "sim", build: sim::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.

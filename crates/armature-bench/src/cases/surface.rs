@@ -185,6 +185,7 @@ fn point(inp: &Inputs) -> Result<Case, BenchError> {
         ours,
         peer: Some(Peer { name: CURVO, batch: peer }),
         flops: Some(FLOPS_POINT),
+        measured: None,
     })
 }
 
@@ -238,6 +239,7 @@ fn partials(inp: &Inputs) -> Result<Case, BenchError> {
         ours,
         peer: Some(Peer { name: CURVO, batch: peer }),
         flops: Some(FLOPS_PARTIALS),
+        measured: None,
     })
 }
 
@@ -278,6 +280,7 @@ fn normal(inp: &Inputs) -> Result<Case, BenchError> {
         ours,
         peer: Some(Peer { name: CURVO, batch: peer }),
         flops: Some(FLOPS_NORMAL),
+        measured: None,
     })
 }
 
@@ -396,6 +399,7 @@ fn grid(inp: &Inputs, how: GridPeer) -> Result<Case, BenchError> {
         ours,
         peer: Some(Peer { name: CURVO, batch: peer }),
         flops: Some(flops),
+        measured: None,
     })
 }
 
@@ -427,5 +431,6 @@ fn par_grid(inp: &Inputs) -> Result<Case, BenchError> {
         ours,
         peer: None,
         flops: None,
+        measured: None,
     })
 }

@@ -157,6 +157,7 @@ fn uniform(fx: &Fixture, n: usize) -> Result<Case, BenchError> {
         note,
         evals: n * n,
         flops: None,
+        measured: None,
         ours: Box::new(move || {
             let t = tessellate(&s, &opts, &mut mesh).expect("valid options");
             black_box((&mesh, t));
@@ -192,6 +193,7 @@ fn uniform_par(fx: &Fixture, n: usize) -> Result<Case, BenchError> {
         ),
         evals: n * n,
         flops: None,
+        measured: None,
         ours: Box::new(move || {
             let t = par_tessellate(&s, &opts, &mut mesh).expect("valid options");
             black_box((&mesh, t));
@@ -234,6 +236,7 @@ fn adaptive(fx: Fixture) -> Result<Case, BenchError> {
         note,
         evals: 1,
         flops: None,
+        measured: None,
         ours: Box::new(move || {
             let t = tessellate(&s, &opts, &mut mesh).expect("valid options");
             black_box((&mesh, t));

@@ -67,7 +67,7 @@ impl CurveEditor {
         ));
         let (a, b) = kv.domain();
         let hover_u = self.hover_u;
-        let knots: Vec<f64> = kv.distinct().into_iter().map(|(k, _)| k).collect();
+        let knots: Vec<f64> = kv.distinct().map(|(k, _)| k).collect();
         let response = Plot::new("curve_basis_plot")
             .allow_drag(false)
             .allow_zoom(false)

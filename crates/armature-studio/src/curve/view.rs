@@ -113,8 +113,7 @@ fn segment_distance(p: Pos2, a: Pos2, b: Pos2) -> f32 {
 pub(super) fn params(doc: &CurveDoc, per_span: usize) -> Vec<f64> {
     let kv = doc.curve().knot_vector();
     let (a, b) = kv.domain();
-    let breaks: Vec<f64> =
-        kv.distinct().into_iter().map(|(k, _)| k).filter(|k| *k >= a && *k <= b).collect();
+    let breaks: Vec<f64> = kv.distinct().map(|(k, _)| k).filter(|k| *k >= a && *k <= b).collect();
     let mut us = Vec::with_capacity(breaks.len() * per_span + 1);
     for w in breaks.windows(2) {
         for k in 0..per_span {

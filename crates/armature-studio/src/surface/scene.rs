@@ -90,7 +90,7 @@ impl SceneData {
 
 fn spans(k: &KnotVector) -> usize {
     let (a, b) = k.domain();
-    k.distinct().iter().filter(|(t, _)| *t >= a && *t <= b).count().saturating_sub(1).max(1)
+    k.distinct().filter(|(t, _)| *t >= a && *t <= b).count().saturating_sub(1).max(1)
 }
 
 /// The tessellation options of a LOD setting: a uniform grid of
@@ -177,7 +177,7 @@ pub fn build_scene(
         const STEPS: usize = 96;
         for (k, color) in [(surface.knots_u(), ISO_U), (surface.knots_v(), ISO_V)] {
             let (a, b) = k.domain();
-            for (t, _) in k.distinct().into_iter().filter(|(t, _)| *t >= a && *t <= b) {
+            for (t, _) in k.distinct().filter(|(t, _)| *t >= a && *t <= b) {
                 let curve = if color == ISO_U { surface.iso_u(t) } else { surface.iso_v(t) };
                 let (c0, c1) = curve.domain();
                 let mut prev = curve.point(c0).as_vec3();

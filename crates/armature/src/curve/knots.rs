@@ -294,17 +294,11 @@ impl KnotVector {
         hi - lo
     }
 
-    /// The distinct knot values with their multiplicities, in order.
-    #[must_use]
-    pub fn distinct(&self) -> Vec<(f64, usize)> {
-        let mut out: Vec<(f64, usize)> = Vec::new();
-        for &k in &self.knots {
-            match out.last_mut() {
-                Some((v, m)) if *v == k => *m += 1,
-                _ => out.push((k, 1)),
-            }
-        }
-        out
+    /// The distinct knot values with their multiplicities, in order: an
+    /// iterator over the stored knots (no allocation; `.collect()` when a
+    /// `Vec` is wanted).
+    pub fn distinct(&self) -> DistinctKnots<'_> {
+        DistinctKnots { rest: &self.knots }
     }
 
     /// The knot vector mapped affinely so that the domain becomes `[a, b]`.
@@ -367,6 +361,30 @@ impl KnotVector {
     }
 }
 
+/// The distinct values of a knot vector with their multiplicities, in
+/// order ([`KnotVector::distinct`]).
+#[derive(Debug, Clone)]
+pub struct DistinctKnots<'a> {
+    rest: &'a [f64],
+}
+
+impl Iterator for DistinctKnots<'_> {
+    type Item = (f64, usize);
+
+    fn next(&mut self) -> Option<(f64, usize)> {
+        let &first = self.rest.first()?;
+        let run = self.rest.iter().take_while(|&&k| k == first).count();
+        self.rest = &self.rest[run..];
+        Some((first, run))
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        (usize::from(!self.rest.is_empty()), Some(self.rest.len()))
+    }
+}
+
+impl std::iter::FusedIterator for DistinctKnots<'_> {}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -423,7 +441,10 @@ mod tests {
     #[test]
     fn distinct_and_multiplicity() {
         let kv = ex23();
-        assert_eq!(kv.distinct(), vec![(0.0, 3), (1.0, 1), (2.0, 1), (3.0, 1), (4.0, 2), (5.0, 3)]);
+        assert_eq!(
+            kv.distinct().collect::<Vec<_>>(),
+            vec![(0.0, 3), (1.0, 1), (2.0, 1), (3.0, 1), (4.0, 2), (5.0, 3)]
+        );
         assert_eq!(kv.multiplicity(0.5), 0);
         assert_eq!(kv.multiplicity(5.0), 3);
     }

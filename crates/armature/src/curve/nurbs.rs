@@ -58,6 +58,19 @@ fn too_large<V: crate::math::Vector>(v: V, dim: usize) -> Option<usize> {
     (0..dim).find(|&c| v.coord(c).abs() > MAX_COORDINATE)
 }
 
+/// `knots` fits `n` control points: `n + degree + 1` knots.
+fn check_knot_count(knots: &KnotVector, n: usize) -> Result<(), CurveError> {
+    if knots.num_control_points() == n {
+        return Ok(());
+    }
+    Err(CurveError::KnotCount {
+        got: knots.len(),
+        expected: n + knots.degree() + 1,
+        control_points: n,
+        degree: knots.degree(),
+    })
+}
+
 /// Check user points and weights, returning homogeneous points.
 pub(crate) fn validate_points<P: ControlPoint>(
     points: &[P],
@@ -145,14 +158,7 @@ impl<P: ControlPoint> NurbsCurve<P> {
         points: Vec<P>,
         weights: Option<Vec<f64>>,
     ) -> Result<Self, CurveError> {
-        if knots.num_control_points() != points.len() {
-            return Err(CurveError::KnotCount {
-                got: knots.len(),
-                expected: points.len() + knots.degree() + 1,
-                control_points: points.len(),
-                degree: knots.degree(),
-            });
-        }
+        check_knot_count(&knots, points.len())?;
         let (hp, rational) = validate_points(&points, weights.as_deref())?;
         Ok(Self { knots, points: hp, rational })
     }
@@ -175,14 +181,7 @@ impl<P: ControlPoint> NurbsCurve<P> {
         knots: KnotVector,
         points: Vec<P::Homogeneous>,
     ) -> Result<Self, CurveError> {
-        if knots.num_control_points() != points.len() {
-            return Err(CurveError::KnotCount {
-                got: knots.len(),
-                expected: points.len() + knots.degree() + 1,
-                control_points: points.len(),
-                degree: knots.degree(),
-            });
-        }
+        check_knot_count(&knots, points.len())?;
         let mut rational = false;
         for (index, h) in points.iter().enumerate() {
             let w = P::weight_of(*h);

@@ -250,7 +250,7 @@ impl<P: ControlPoint> NurbsCurve<P> {
         let limits = crate::limits::Limits::current();
         limits.check_degree("degree after elevation", self.degree().saturating_add(t))?;
         // A5.9 adds t control points per Bezier segment of the clamped curve.
-        let segments = self.knot_vector().distinct().len().saturating_sub(1);
+        let segments = self.knot_vector().distinct().count().saturating_sub(1);
         let count = self.num_control_points().saturating_add(t.saturating_mul(segments));
         limits.check_curve_points("control points after elevation", count)?;
         let c = self.clamped();
@@ -332,7 +332,7 @@ fn elevate_raw<P: ControlPoint>(
         }
     }
     // Upper bounds on output sizes: each distinct interior knot gains t.
-    let distinct = kv.distinct().len();
+    let distinct = kv.distinct().count();
     let cap_pts = n + 1 + t * (distinct - 1) + 1;
     let mut qw = vec![zero; cap_pts + ph + 1];
     let mut uh = vec![0.0; cap_pts + 2 * ph + 2];

@@ -27,8 +27,8 @@
 //! | `bezier` | `control_points` (degree = count − 1) |
 //! | `catmull_rom` | `points` (interpolated), `parameterization`: `"uniform"`, `"centripetal"` or `"chordal"` (`"centripetal"`), `closed` (`false`) |
 //! | `circle` | `center`, `radius`, `x_axis` (`[1, 0(, 0)]`), `y_axis` (`[0, 1(, 0)]`) |
-//! | `arc` | `center`, `radius`, `start_angle`, `end_angle`, `x_axis`, `y_axis` |
-//! | `ellipse` | `center`, `radii` (`[rx, ry]`), `x_axis`, `y_axis`, `start_angle` (`0`), `end_angle` (`start_angle + 2π`) |
+//! | `arc` | `center`, `radius`, `start_angle_radians`, `end_angle_radians`, `x_axis`, `y_axis` |
+//! | `ellipse` | `center`, `radii` (`[rx, ry]`), `x_axis`, `y_axis`, `start_angle_radians` (`0`), `end_angle_radians` (`start_angle_radians + 2π`) |
 //!
 //! The conics are the exact rational quadratic NURBS of
 //! [`crate::curve::elliptical_arc`], on the domain `[0, 1]`, starting on
@@ -143,7 +143,7 @@ pub struct CircleDescription {
     pub y_axis: Option<PointDescription>,
 }
 
-/// A circular arc from `start_angle` to `end_angle` (radians, measured from
+/// A circular arc from `start_angle_radians` to `end_angle_radians` (radians, measured from
 /// `x_axis` towards `y_axis`, `0 < end - start <= 2π`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -152,10 +152,12 @@ pub struct ArcDescription {
     pub center: PointDescription,
     /// Radius, positive.
     pub radius: f64,
-    /// Start angle in radians.
-    pub start_angle: f64,
-    /// End angle in radians.
-    pub end_angle: f64,
+    /// Start angle in radians (files may also say `start_angle`).
+    #[serde(alias = "start_angle")]
+    pub start_angle_radians: f64,
+    /// End angle in radians (files may also say `end_angle`).
+    #[serde(alias = "end_angle")]
+    pub end_angle_radians: f64,
     /// Direction of angle 0; default `[1, 0]` / `[1, 0, 0]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub x_axis: Option<PointDescription>,
@@ -165,7 +167,7 @@ pub struct ArcDescription {
 }
 
 /// An ellipse `center + rx·cos θ·x_axis + ry·sin θ·y_axis`, in full or for
-/// `θ` from `start_angle` to `end_angle` (radians).
+/// `θ` from `start_angle_radians` to `end_angle_radians` (radians).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EllipseDescription {
@@ -179,12 +181,13 @@ pub struct EllipseDescription {
     /// Direction of the `ry` semi-axis; default `[0, 1]` / `[0, 1, 0]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub y_axis: Option<PointDescription>,
-    /// Start angle in radians; default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start_angle: Option<f64>,
-    /// End angle in radians; default `start_angle + 2π` (the full ellipse).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub end_angle: Option<f64>,
+    /// Start angle in radians; default 0 (files may also say `start_angle`).
+    #[serde(default, skip_serializing_if = "Option::is_none", alias = "start_angle")]
+    pub start_angle_radians: Option<f64>,
+    /// End angle in radians; default `start_angle_radians + 2π` (the full
+    /// ellipse; files may also say `end_angle`).
+    #[serde(default, skip_serializing_if = "Option::is_none", alias = "end_angle")]
+    pub end_angle_radians: Option<f64>,
 }
 
 /// A curve built from a description: every kind becomes a NURBS curve, of
@@ -349,15 +352,15 @@ impl CurveDescription {
                     x,
                     y,
                     d.radius,
-                    d.start_angle,
-                    d.end_angle,
+                    d.start_angle_radians,
+                    d.end_angle_radians,
                 )
                 .map_err(at)
             }
             CurveDescription::Ellipse(d) => {
                 let (x, y) = axes::<P>(&d.x_axis, &d.y_axis);
-                let start = d.start_angle.unwrap_or(0.0);
-                let end = d.end_angle.unwrap_or(start + TAU);
+                let start = d.start_angle_radians.unwrap_or(0.0);
+                let end = d.end_angle_radians.unwrap_or(start + TAU);
                 let [rx, ry] = d.radii;
                 elliptical_arc(P::from_coords(&d.center), x, y, rx, ry, start, end).map_err(at)
             }
@@ -460,8 +463,8 @@ fn field_of(kind: &'static str, e: &CurveError) -> String {
         E::Parameter(p) => match p.name() {
             "rx" => "radii[0]",
             "ry" => "radii[1]",
-            "start angle" => "start_angle",
-            "sweep (end - start)" => "end_angle",
+            "start angle" => "start_angle_radians",
+            "sweep (end - start)" => "end_angle_radians",
             other => other,
         },
         E::OutsideDomain { name, .. } => name,
@@ -579,8 +582,10 @@ struct RawDescription {
     radii: Option<[f64; 2]>,
     x_axis: Option<PointDescription>,
     y_axis: Option<PointDescription>,
-    start_angle: Option<f64>,
-    end_angle: Option<f64>,
+    #[serde(alias = "start_angle")]
+    start_angle_radians: Option<f64>,
+    #[serde(alias = "end_angle")]
+    end_angle_radians: Option<f64>,
 }
 
 impl TryFrom<RawDescription> for CurveDescription {
@@ -601,16 +606,25 @@ impl TryFrom<RawDescription> for CurveDescription {
             ("radii", r.radii.is_some()),
             ("x_axis", r.x_axis.is_some()),
             ("y_axis", r.y_axis.is_some()),
-            ("start_angle", r.start_angle.is_some()),
-            ("end_angle", r.end_angle.is_some()),
+            ("start_angle_radians", r.start_angle_radians.is_some()),
+            ("end_angle_radians", r.end_angle_radians.is_some()),
         ];
         let allowed: &[&str] = match kind {
             Kind::Nurbs => &["degree", "knots", "control_points", "weights"],
             Kind::Bezier => &["control_points"],
             Kind::CatmullRom => &["points", "parameterization", "closed"],
             Kind::Circle => &["center", "radius", "x_axis", "y_axis"],
-            Kind::Arc => &["center", "radius", "x_axis", "y_axis", "start_angle", "end_angle"],
-            Kind::Ellipse => &["center", "radii", "x_axis", "y_axis", "start_angle", "end_angle"],
+            Kind::Arc => &[
+                "center",
+                "radius",
+                "x_axis",
+                "y_axis",
+                "start_angle_radians",
+                "end_angle_radians",
+            ],
+            Kind::Ellipse => {
+                &["center", "radii", "x_axis", "y_axis", "start_angle_radians", "end_angle_radians"]
+            }
         };
         check_fields(kind.name(), &present, allowed)?;
         let need = |field: &'static str| ShapeError::missing(kind.name(), field);
@@ -638,8 +652,10 @@ impl TryFrom<RawDescription> for CurveDescription {
             Kind::Arc => CurveDescription::Arc(ArcDescription {
                 center: r.center.ok_or_else(|| need("center"))?,
                 radius: r.radius.ok_or_else(|| need("radius"))?,
-                start_angle: r.start_angle.ok_or_else(|| need("start_angle"))?,
-                end_angle: r.end_angle.ok_or_else(|| need("end_angle"))?,
+                start_angle_radians: r
+                    .start_angle_radians
+                    .ok_or_else(|| need("start_angle_radians"))?,
+                end_angle_radians: r.end_angle_radians.ok_or_else(|| need("end_angle_radians"))?,
                 x_axis: r.x_axis,
                 y_axis: r.y_axis,
             }),
@@ -648,8 +664,8 @@ impl TryFrom<RawDescription> for CurveDescription {
                 radii: r.radii.ok_or_else(|| need("radii"))?,
                 x_axis: r.x_axis,
                 y_axis: r.y_axis,
-                start_angle: r.start_angle,
-                end_angle: r.end_angle,
+                start_angle_radians: r.start_angle_radians,
+                end_angle_radians: r.end_angle_radians,
             }),
         })
     }
@@ -725,9 +741,9 @@ mod tests {
         let cases = [
             r#"{"kind":"circle","center":[1,2],"radius":3}"#,
             r#"{"kind":"circle","center":[0,0,1],"radius":0.5,"x_axis":[1,1,0],"y_axis":[0,0,1]}"#,
-            r#"{"kind":"arc","center":[0,0],"radius":2,"start_angle":0,"end_angle":4.71238898038469}"#,
+            r#"{"kind":"arc","center":[0,0],"radius":2,"start_angle_radians":0,"end_angle_radians":4.71238898038469}"#,
             r#"{"kind":"ellipse","center":[0,0],"radii":[3,1]}"#,
-            r#"{"kind":"ellipse","center":[0,0,0],"radii":[3,1],"start_angle":0.5,"end_angle":2}"#,
+            r#"{"kind":"ellipse","center":[0,0,0],"radii":[3,1],"start_angle_radians":0.5,"end_angle_radians":2}"#,
             r#"{"kind":"bezier","control_points":[[0,0],[1,2],[3,0]]}"#,
             r#"{"kind":"catmull_rom","points":[[0,0],[1,2],[3,0],[4,1]],"parameterization":"chordal","closed":true}"#,
         ];
@@ -806,8 +822,8 @@ mod tests {
             (r#"{"kind":"circle","center":[0,0],"radius":-1}"#, "radius: radius must be positive"),
             (r#"{"kind":"ellipse","center":[0,0],"radii":[1,0]}"#, "radii[1]: ry must be"),
             (
-                r#"{"kind":"arc","center":[0,0],"radius":1,"start_angle":1,"end_angle":0.5}"#,
-                "end_angle: sweep (end - start) must be in (0, 2π], got -0.5",
+                r#"{"kind":"arc","center":[0,0],"radius":1,"start_angle_radians":1,"end_angle_radians":0.5}"#,
+                "end_angle_radians: sweep (end - start) must be in (0, 2π], got -0.5",
             ),
             (
                 r#"{"kind":"circle","center":[0,0],"radius":1,"x_axis":[1,0,0]}"#,

@@ -28,12 +28,14 @@
 //! Both steps reject every invalid input with an error, never a panic.
 
 pub mod curve;
+pub mod sim;
 pub mod surface;
 
 pub use curve::{
     ArcDescription, BezierDescription, CatmullRomDescription, CircleDescription, Curve,
     CurveDescription, EllipseDescription, NurbsDescription, PointDescription,
 };
+pub use sim::{SimDescription, SimKind, Simulation};
 pub use surface::{
     BezierGridDescription, BsplineGridDescription, CatmullRomGridDescription, ConeDescription,
     CylinderDescription, ExtrusionDescription, FrustumDescription, HeightFieldTileDescription,
@@ -41,7 +43,8 @@ pub use surface::{
     RuledDescription, SphereDescription, SurfaceDescription, TileArea, TorusDescription,
 };
 
-use crate::error::{CurveError, SurfaceError};
+use crate::error::{CurveError, ParameterError, SimError, SurfaceError};
+use crate::limits::LimitError;
 use std::fmt;
 use thiserror::Error;
 
@@ -100,6 +103,41 @@ pub enum DescErrorReason {
     /// A list of points is empty.
     #[error("needs at least one point")]
     NoPoints,
+    /// A value out of its range (simulation descriptions).
+    #[error("must be {expected}, got {value}")]
+    Value {
+        /// What it must be (`"positive and finite"`, `"one of cotton, trellis, rubber"`).
+        expected: &'static str,
+        /// The value given, as written back (`-1`, `"silk"`, `[0, NaN, 0]`).
+        value: String,
+    },
+    /// A field the description's kind needs is absent.
+    #[error("required for kind \"{kind}\"")]
+    Missing {
+        /// The kind (`"cloth"`, `"rope"`).
+        kind: &'static str,
+    },
+    /// A field given that the description's kind does not use.
+    #[error("does not belong to kind \"{kind}\"")]
+    Foreign {
+        /// The kind.
+        kind: &'static str,
+    },
+    /// Two fields that are alternatives were both given.
+    #[error("excludes `{other}`; give one of them")]
+    Exclusive {
+        /// The other field.
+        other: &'static str,
+    },
+    /// A simulation builder rejected the data.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A collider or other argument out of its range.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// The description asks for more than the [`crate::limits::Limits`] in force allow.
+    #[error(transparent)]
+    Limit(#[from] LimitError),
 }
 
 impl DescError {

@@ -3,8 +3,8 @@
 //! our own bounds-checked accessor reader.
 
 use super::{
-    bytes_of, file_kind, io_error, read_capped, transform_mesh, write_error, Decoded, ReadError,
-    Scene,
+    bytes_of, file_kind, io_error, read_capped, transform_mesh, transform_normals,
+    transform_points, write_error, Decoded, MorphAnimation, ReadError, Scene,
 };
 use crate::error::{MeshError, ParameterError};
 use crate::limits::Limits;
@@ -43,7 +43,7 @@ fn push_view(
     root: &mut json::Root,
     bin: &mut Vec<u8>,
     bytes: &[u8],
-    target: json::buffer::Target,
+    target: Option<json::buffer::Target>,
 ) -> json::Index<json::buffer::View> {
     while bin.len() % 4 != 0 {
         bin.push(0);
@@ -56,7 +56,7 @@ fn push_view(
         byte_offset: Some(USize64::from(offset)),
         byte_stride: None,
         name: None,
-        target: Some(Valid(target)),
+        target: target.map(Valid),
         extensions: None,
         extras: Default::default(),
     })
@@ -136,6 +136,8 @@ fn build(scene: &Scene) -> Result<Built, MeshError> {
     };
     let mut bin = Vec::new();
     let mut scene_nodes = Vec::with_capacity(scene.nodes.len());
+    // The glTF animation of each animation name, in order of first use.
+    let mut animations: HashMap<&str, usize> = HashMap::new();
     for (k, node) in scene.nodes.iter().enumerate() {
         let m = &node.material;
         let unit = |x: f32| (0.0..=1.0).contains(&x);
@@ -169,10 +171,15 @@ fn build(scene: &Scene) -> Result<Built, MeshError> {
         }
         let (s, r, t) = trs(k, &node.name, &node.transform)?;
         let list = node.mesh.to_triangle_list();
+        // One frame is the still mesh; without triangles there is no mesh to animate.
+        let anim = node
+            .morph_animation
+            .as_ref()
+            .filter(|a| a.frame_count() > 1 && !list.indices.is_empty());
         let mesh_index = if list.indices.is_empty() {
             None
         } else {
-            Some(push_mesh(&mut root, &mut bin, node, &list))
+            Some(push_mesh(&mut root, &mut bin, node, &list, anim))
         };
         let name = |s: &str| (!s.is_empty()).then(|| s.to_owned());
         let node_index = root.push(json::Node {
@@ -183,6 +190,9 @@ fn build(scene: &Scene) -> Result<Built, MeshError> {
             scale: (s != Vec3::ONE).then(|| s.to_array()),
             ..Default::default()
         });
+        if let Some(anim) = anim {
+            push_animation(&mut root, &mut bin, &mut animations, node_index, anim)?;
+        }
         scene_nodes.push(node_index);
     }
     if !scene_nodes.is_empty() {
@@ -211,6 +221,7 @@ fn push_mesh(
     bin: &mut Vec<u8>,
     node: &super::Node,
     list: &Mesh,
+    anim: Option<&MorphAnimation>,
 ) -> json::Index<json::Mesh> {
     use json::accessor::{ComponentType, Type};
     use json::buffer::Target::{ArrayBuffer, ElementArrayBuffer};
@@ -218,8 +229,12 @@ fn push_mesh(
     let n = list.positions.len();
     let mut attributes = BTreeMap::new();
     let bounds = list.bounds().unwrap_or(crate::mesh::Aabb { min: Vec3::ZERO, max: Vec3::ZERO });
-    let view =
-        push_view(root, bin, &f32_bytes(list.positions.iter().map(|p| p.to_array())), ArrayBuffer);
+    let view = push_view(
+        root,
+        bin,
+        &f32_bytes(list.positions.iter().map(|p| p.to_array())),
+        Some(ArrayBuffer),
+    );
     let pos = root.push(accessor(
         view,
         n,
@@ -230,13 +245,17 @@ fn push_mesh(
     attributes.insert(Valid(Semantic::Positions), pos);
     if list.normals.len() == n {
         let bytes = f32_bytes(list.normals.iter().map(|v| unit_normal(*v).to_array()));
-        let view = push_view(root, bin, &bytes, ArrayBuffer);
+        let view = push_view(root, bin, &bytes, Some(ArrayBuffer));
         let a = root.push(accessor(view, n, ComponentType::F32, Type::Vec3, None));
         attributes.insert(Valid(Semantic::Normals), a);
     }
     if list.uvs.len() == n {
-        let view =
-            push_view(root, bin, &f32_bytes(list.uvs.iter().map(|v| v.to_array())), ArrayBuffer);
+        let view = push_view(
+            root,
+            bin,
+            &f32_bytes(list.uvs.iter().map(|v| v.to_array())),
+            Some(ArrayBuffer),
+        );
         let a = root.push(accessor(view, n, ComponentType::F32, Type::Vec2, None));
         attributes.insert(Valid(Semantic::TexCoords(0)), a);
     }
@@ -256,7 +275,7 @@ fn push_mesh(
             ComponentType::U32,
         )
     };
-    let view = push_view(root, bin, &bytes, ElementArrayBuffer);
+    let view = push_view(root, bin, &bytes, Some(ElementArrayBuffer));
     let indices = root.push(accessor(view, list.indices.len(), component, Type::Scalar, None));
     let m = &node.material;
     let material = root.push(json::Material {
@@ -270,9 +289,20 @@ fn push_mesh(
         },
         ..Default::default()
     });
+    let (targets, weights, extras) = match anim {
+        Some(anim) => {
+            let targets = push_targets(root, bin, list, anim);
+            let names: Vec<String> = (1..=targets.len()).map(|k| format!("frame {k}")).collect();
+            let extras =
+                serde_json::value::to_raw_value(&serde_json::json!({ "targetNames": names })).ok();
+            let weights = vec![0.0; targets.len()];
+            (Some(targets), Some(weights), extras)
+        }
+        None => (None, None, None),
+    };
     root.push(json::Mesh {
         extensions: None,
-        extras: Default::default(),
+        extras,
         name: (!node.name.is_empty()).then(|| node.name.clone()),
         primitives: vec![json::mesh::Primitive {
             attributes,
@@ -281,10 +311,126 @@ fn push_mesh(
             indices: Some(indices),
             material: Some(material),
             mode: Valid(json::mesh::Mode::Triangles),
-            targets: None,
+            targets,
         }],
-        weights: None,
+        weights,
     })
+}
+
+/// One morph target per frame after the first: `POSITION` (with the
+/// min/max glTF requires) and, when the animation has normals, `NORMAL`,
+/// each the frame minus the base `list` (which is frame 0). Normals are
+/// made unit first, as the base's are.
+fn push_targets(
+    root: &mut json::Root,
+    bin: &mut Vec<u8>,
+    list: &Mesh,
+    anim: &MorphAnimation,
+) -> Vec<json::mesh::MorphTarget> {
+    use json::accessor::{ComponentType, Type};
+    use json::buffer::Target::ArrayBuffer;
+    let n = list.positions.len();
+    let mut targets = Vec::with_capacity(anim.positions.len().saturating_sub(1));
+    for k in 1..anim.positions.len() {
+        let delta: Vec<Vec3> =
+            anim.positions[k].iter().zip(&list.positions).map(|(&p, &b)| p - b).collect();
+        let (lo, hi) = delta
+            .iter()
+            .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), &d| {
+                (lo.min(d), hi.max(d))
+            });
+        let view =
+            push_view(root, bin, &f32_bytes(delta.iter().map(|d| d.to_array())), Some(ArrayBuffer));
+        let positions = root.push(accessor(
+            view,
+            n,
+            ComponentType::F32,
+            Type::Vec3,
+            Some((lo.to_array().to_vec(), hi.to_array().to_vec())),
+        ));
+        let normals = anim.normals.get(k).map(|frame| {
+            let bytes = f32_bytes(
+                frame
+                    .iter()
+                    .zip(&list.normals)
+                    .map(|(&v, &b)| (unit_normal(v) - unit_normal(b)).to_array()),
+            );
+            let view = push_view(root, bin, &bytes, Some(ArrayBuffer));
+            root.push(accessor(view, n, ComponentType::F32, Type::Vec3, None))
+        });
+        targets.push(json::mesh::MorphTarget {
+            positions: Some(positions),
+            normals,
+            tangents: None,
+        });
+    }
+    targets
+}
+
+/// The sampler and channel that play `anim` on `node`'s morph weights,
+/// added to the glTF animation of `anim`'s name: input the times (with
+/// min/max), output the one-hot weights of each keyframe, `LINEAR`.
+fn push_animation<'a>(
+    root: &mut json::Root,
+    bin: &mut Vec<u8>,
+    animations: &mut HashMap<&'a str, usize>,
+    node: json::Index<json::Node>,
+    anim: &'a MorphAnimation,
+) -> Result<(), MeshError> {
+    use json::accessor::{ComponentType, Type};
+    let frames = anim.times.len();
+    let targets = frames - 1;
+    let view = push_view(root, bin, &f32_bytes(anim.times.iter().map(|&t| [t])), None);
+    let (first, last) = (anim.times[0], anim.times[targets]);
+    let input = root.push(accessor(
+        view,
+        frames,
+        ComponentType::F32,
+        Type::Scalar,
+        Some((vec![first], vec![last])),
+    ));
+    let mut weights = Vec::with_capacity(frames * targets * 4);
+    for k in 0..frames {
+        for i in 0..targets {
+            let w: f32 = if i + 1 == k { 1.0 } else { 0.0 };
+            weights.extend_from_slice(&w.to_le_bytes());
+        }
+    }
+    let view = push_view(root, bin, &weights, None);
+    let output =
+        root.push(accessor(view, frames * targets, ComponentType::F32, Type::Scalar, None));
+    let a = *animations.entry(anim.name.as_str()).or_insert_with(|| {
+        root.animations.push(json::Animation {
+            extensions: None,
+            extras: Default::default(),
+            channels: Vec::new(),
+            name: (!anim.name.is_empty()).then(|| anim.name.clone()),
+            samplers: Vec::new(),
+        });
+        root.animations.len() - 1
+    });
+    let animation = &mut root.animations[a];
+    let sampler = u32::try_from(animation.samplers.len())
+        .map_err(|_| unsupported("more than 2³² animation samplers"))?;
+    animation.samplers.push(json::animation::Sampler {
+        extensions: None,
+        extras: Default::default(),
+        input,
+        interpolation: Valid(json::animation::Interpolation::Linear),
+        output,
+    });
+    animation.channels.push(json::animation::Channel {
+        sampler: json::Index::new(sampler),
+        target: json::animation::Target {
+            extensions: None,
+            extras: Default::default(),
+            node,
+            path: Valid(json::animation::Property::MorphTargetWeights),
+        },
+        extensions: None,
+        extras: Default::default(),
+    });
+    Ok(())
 }
 
 fn to_json(root: &json::Root) -> Result<Vec<u8>, MeshError> {
@@ -295,10 +441,13 @@ fn to_json(root: &json::Root) -> Result<Vec<u8>, MeshError> {
 /// chunk padded with spaces and the BIN chunk padded with zeros, each 4-byte
 /// aligned. Strips and fans are written as triangle lists (glTF forbids
 /// primitive restart); indices are `u16` for up to 65 535 vertices, else `u32`.
+/// A node's [`MorphAnimation`] is written as morph targets and a weights
+/// animation (see there).
 ///
 /// # Errors
-/// [`MeshError::InvalidNode`] for an invalid mesh, a sheared transform or
-/// material factors outside `[0, 1]`; [`MeshError::Io`] if the writer fails;
+/// [`MeshError::InvalidNode`] for an invalid mesh, a sheared transform,
+/// material factors outside `[0, 1]` or an invalid morph animation
+/// ([`MorphAnimation::validate`]); [`MeshError::Io`] if the writer fails;
 /// [`MeshError::Unsupported`] past glTF's 4 GiB limit.
 pub fn write_glb(scene: &Scene, mut writer: impl Write) -> Result<(), MeshError> {
     let Built { root, mut bin } = build(scene)?;
@@ -546,6 +695,52 @@ fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), MeshError> {
 /// [`MeshError::Io`] for an unreadable external buffer;
 /// [`MeshError::Limit`] for a buffer file or decoded data over the limits.
 pub fn read_gltf(bytes: &[u8], base: Option<&Path>) -> Result<Vec<Mesh>, MeshError> {
+    Ok(read_document(bytes, base, false)?.into_iter().map(|(m, _)| m).collect())
+}
+
+/// Read the meshes of a `.glb` or `.gltf` file as [`read_gltf`] does, each
+/// with the morph animation that plays on it: the first `weights` channel
+/// (in file order of animations and channels) targeting the node that
+/// instances the mesh, evaluated at every keyframe time into the frames
+/// `base + Σᵢ wᵢ·targetᵢ` (positions, and normals when the targets have
+/// them), in world space like the mesh. A mesh with an animation is its
+/// frame 0 (for files [`write_glb`] writes, whose frame-0 weights are zero,
+/// the base mesh itself), so that each pair is a valid
+/// [`Node`](super::Node) again ([`MorphAnimation::validate`]); a mesh
+/// without one is `None`. A [`MorphAnimation`] of one frame is written
+/// without animation and reads back as `None`.
+///
+/// Only `LINEAR` weights samplers are read (as a [`MorphAnimation`] blends
+/// its frames); `STEP` and `CUBICSPLINE` are [`MeshError::Unsupported`].
+/// Nothing from the file is trusted: the keyframe count is checked against
+/// [`Limits::max_morph_frames`], and the targets, times, weights and frames
+/// of every animated instance are counted into
+/// [`Limits::max_decoded_bytes`] before anything is decoded, and so is the
+/// blending work (12 bytes per vertex per non-zero weight and attribute)
+/// before the frames are summed.
+///
+/// [`Limits::max_morph_frames`]: crate::limits::Limits::max_morph_frames
+/// [`Limits::max_decoded_bytes`]: crate::limits::Limits::max_decoded_bytes
+///
+/// # Errors
+/// As [`read_gltf`], and [`MeshError::Parse`] naming the animation,
+/// accessor or mesh at fault when times are not finite and strictly
+/// increasing, the weights output does not hold one weight per target per
+/// keyframe, a target's accessor does not match the base's vertex count,
+/// or a frame is not finite.
+pub fn read_gltf_animated(
+    bytes: &[u8],
+    base: Option<&Path>,
+) -> Result<Vec<(Mesh, Option<MorphAnimation>)>, MeshError> {
+    read_document(bytes, base, true)
+}
+
+/// [`read_gltf_animated`], with the animations read only when `animated`.
+fn read_document(
+    bytes: &[u8],
+    base: Option<&Path>,
+    animated: bool,
+) -> Result<Vec<(Mesh, Option<MorphAnimation>)>, MeshError> {
     let (json_bytes, blob) =
         if bytes.starts_with(b"glTF") { split_glb(bytes)? } else { (bytes, None) };
     // serde_json's recursion limit (128) stays on: deep JSON is an error.
@@ -583,7 +778,7 @@ pub fn read_gltf(bytes: &[u8], base: Option<&Path>) -> Result<Vec<Mesh>, MeshErr
     let scene = doc.default_scene().or_else(|| doc.scenes().next());
     // First the instances (mesh, world transform) and what decoding them all
     // would allocate, checked against the limits before anything is decoded.
-    let mut instances: Vec<(::gltf::Mesh<'_>, Mat4)> = Vec::new();
+    let mut instances: Vec<(Option<usize>, ::gltf::Mesh<'_>, Mat4)> = Vec::new();
     match scene {
         Some(scene) => {
             let node_count = doc.nodes().len();
@@ -613,7 +808,7 @@ pub fn read_gltf(bytes: &[u8], base: Option<&Path>) -> Result<Vec<Mesh>, MeshErr
                     return Err(parse(format!("node {}: transform is not finite", node.index())));
                 }
                 if let Some(mesh) = node.mesh() {
-                    instances.push((mesh, world));
+                    instances.push((Some(node.index()), mesh, world));
                 }
                 reached = reached.saturating_add(node.children().len());
                 if reached > MAX_INSTANCES {
@@ -624,36 +819,230 @@ pub fn read_gltf(bytes: &[u8], base: Option<&Path>) -> Result<Vec<Mesh>, MeshErr
                 stack[first_child..].reverse();
             }
         }
-        None => instances.extend(doc.meshes().map(|m| (m, Mat4::IDENTITY))),
+        None => instances.extend(doc.meshes().map(|m| (None, m, Mat4::IDENTITY))),
     }
+    // The first morph-weights channel of each node, when animations are read.
+    let mut channels: HashMap<usize, ::gltf::animation::Channel<'_>> = HashMap::new();
+    if animated {
+        for anim in doc.animations() {
+            for channel in anim.channels() {
+                if channel.target().property() == ::gltf::animation::Property::MorphTargetWeights {
+                    channels.entry(channel.target().node().index()).or_insert(channel);
+                }
+            }
+        }
+    }
+    let channel_of = |node: Option<usize>| node.and_then(|n| channels.get(&n));
     let (mut primitives, mut total) = (0usize, 0u64);
-    for (mesh, _) in &instances {
+    for (node, mesh, _) in &instances {
         for prim in mesh.primitives() {
             if let Some(topology) = topology_of(prim.mode()) {
                 primitives += 1;
                 total = total.saturating_add(primitive_bytes(&prim, topology));
+                if let Some(channel) = channel_of(*node) {
+                    total = total.saturating_add(morph_read_bytes(&prim, channel));
+                }
             }
         }
     }
     // The whole file's total in the error, not where the sum first passed.
-    Decoded::new().take(total)?;
+    let mut decoded = Decoded::new();
+    decoded.take(total)?;
     if primitives > MAX_INSTANCES {
         return Err(unsupported(format!(
             "{primitives} mesh instances (at most {MAX_INSTANCES} are read)"
         )));
     }
     let mut out = Vec::with_capacity(primitives);
-    for (mesh, world) in &instances {
+    for (node, mesh, world) in &instances {
         for prim in mesh.primitives() {
             let Some(topology) = topology_of(prim.mode()) else { continue };
             let mut m = read_primitive(mesh, &prim, topology, &buffers)?;
+            let mut anim = match channel_of(*node) {
+                Some(channel) => {
+                    let a = read_morph(mesh, &prim, &m, channel, &buffers, &mut decoded)?;
+                    // The mesh is frame 0 (the base itself where frame 0's weights are zero).
+                    m.positions.clone_from(&a.positions[0]);
+                    if let Some(normals) = a.normals.first() {
+                        m.normals.clone_from(normals);
+                    }
+                    Some(a)
+                }
+                None => None,
+            };
             transform_mesh(&mut m, world);
             m.validate()
                 .map_err(|e| parse(format!("mesh {} in world space: {e}", mesh.index())))?;
-            out.push(m);
+            if let Some(a) = &mut anim {
+                if *world != Mat4::IDENTITY {
+                    a.positions.iter_mut().for_each(|f| transform_points(f, world));
+                    a.normals.iter_mut().for_each(|f| transform_normals(f, world));
+                }
+                a.validate(&m).map_err(|e| {
+                    parse(format!(
+                        "animation {:?} of mesh {} primitive {} in world space: {e}",
+                        a.name,
+                        mesh.index(),
+                        prim.index()
+                    ))
+                })?;
+            }
+            out.push((m, anim));
         }
     }
     Ok(out)
+}
+
+/// The most bytes reading `channel`'s animation on one instance of `prim`
+/// decodes to (before the blending work, counted once the weights are
+/// known): the targets, the times and weights, and the frames. Counted from
+/// the accessors, before anything is read.
+fn morph_read_bytes(prim: &::gltf::Primitive<'_>, channel: &::gltf::animation::Channel<'_>) -> u64 {
+    let count = |a: Option<::gltf::Accessor<'_>>| a.map_or(0, |a| a.count());
+    let vertices = count(prim.get(&::gltf::Semantic::Positions));
+    let mut targets = 0u64;
+    let mut normals = false;
+    for t in prim.morph_targets() {
+        normals |= t.normals().is_some();
+        targets = targets
+            .saturating_add(bytes_of(count(t.positions()), 12))
+            .saturating_add(bytes_of(count(t.normals()), 12));
+    }
+    let sampler = channel.sampler();
+    let frames = sampler.input().count();
+    targets
+        .saturating_add(bytes_of(frames, 4))
+        .saturating_add(bytes_of(sampler.output().count(), 4))
+        .saturating_add(
+            bytes_of(vertices, 12)
+                .saturating_mul(if normals { 2 } else { 1 })
+                .saturating_mul(bytes_of(frames, 1)),
+        )
+}
+
+/// Evaluate the weights animation `channel` on `prim` (whose base is `m`,
+/// in the mesh's frame) at every keyframe: frame k = base + Σᵢ wₖᵢ·targetᵢ.
+fn read_morph(
+    mesh: &::gltf::Mesh<'_>,
+    prim: &::gltf::Primitive<'_>,
+    m: &Mesh,
+    channel: &::gltf::animation::Channel<'_>,
+    buffers: &[&[u8]],
+    decoded: &mut Decoded,
+) -> Result<MorphAnimation, MeshError> {
+    use ::gltf::animation::Interpolation;
+    let anim = channel.animation();
+    let sampler = channel.sampler();
+    let here = format!(
+        "animation {} channel {} (node {}, mesh {} primitive {})",
+        anim.index(),
+        channel.index(),
+        channel.target().node().index(),
+        mesh.index(),
+        prim.index()
+    );
+    if sampler.interpolation() != Interpolation::Linear {
+        return Err(unsupported(format!(
+            "{here}: {:?} interpolation of morph weights (only LINEAR is read)",
+            sampler.interpolation()
+        )));
+    }
+    let input = sampler.input();
+    let frames = input.count();
+    if frames == 0 {
+        return Err(parse(format!("{here}: input accessor {} has no keyframes", input.index())));
+    }
+    Limits::check(
+        "max_morph_frames",
+        "morph animation keyframes",
+        bytes_of(frames, 1),
+        bytes_of(Limits::current().max_morph_frames, 1),
+    )?;
+    let n = m.positions.len();
+    let targets: Vec<_> = prim.morph_targets().collect();
+    if targets.is_empty() {
+        return Err(parse(format!(
+            "{here}: the channel animates morph weights but the primitive has no morph targets"
+        )));
+    }
+    let output = sampler.output();
+    let want = frames.checked_mul(targets.len());
+    if want != Some(output.count()) {
+        return Err(parse(format!(
+            "{here}: output accessor {} holds {} weights, but {frames} keyframes of {} morph targets need {}",
+            output.index(),
+            output.count(),
+            targets.len(),
+            want.map_or_else(|| "more than 2⁶⁴".to_owned(), |w| w.to_string())
+        )));
+    }
+    let times: Vec<f32> = read_floats::<1>(&input, buffers, "animation input", false)?
+        .into_iter()
+        .map(|[t]| t)
+        .collect();
+    if let Some(k) = (1..frames).find(|&k| times[k] <= times[k - 1]) {
+        return Err(parse(format!(
+            "{here}: input accessor {}: times must be strictly increasing, times[{k}] = {} <= times[{}] = {}",
+            input.index(),
+            times[k],
+            k - 1,
+            times[k - 1]
+        )));
+    }
+    let weights = read_floats::<1>(&output, buffers, "animation output (weights)", true)?;
+    let normals = !m.normals.is_empty() && targets.iter().any(|t| t.normals().is_some());
+    let mut position_deltas = Vec::with_capacity(targets.len());
+    let mut normal_deltas = Vec::with_capacity(targets.len());
+    for (k, t) in targets.iter().enumerate() {
+        let read = |a: Option<::gltf::Accessor<'_>>, role: &str| -> Result<Vec<Vec3>, MeshError> {
+            let Some(a) = a else { return Ok(Vec::new()) };
+            if a.count() != n {
+                return Err(parse(format!(
+                    "{here}: morph target {k} {role} accessor {} has {} elements, the base has {n} vertices",
+                    a.index(),
+                    a.count()
+                )));
+            }
+            Ok(read_floats::<3>(&a, buffers, role, false)?.into_iter().map(Vec3::from).collect())
+        };
+        position_deltas.push(read(t.positions(), "POSITION")?);
+        normal_deltas.push(if normals { read(t.normals(), "NORMAL")? } else { Vec::new() });
+    }
+    let nonzero = weights.iter().filter(|[w]| *w != 0.0).count();
+    let per_weight = bytes_of(n, 12).saturating_mul(if normals { 2 } else { 1 });
+    decoded.take(bytes_of(nonzero, 1).saturating_mul(per_weight))?;
+    // A target without the attribute (an empty delta) leaves it as it is.
+    let evaluate = |base: &[Vec3], deltas: &[Vec<Vec3>]| {
+        let mut all = Vec::with_capacity(frames);
+        for row in weights.chunks_exact(targets.len()) {
+            let mut frame = base.to_vec();
+            for (&[w], d) in row.iter().zip(deltas) {
+                if w != 0.0 && !d.is_empty() {
+                    frame.iter_mut().zip(d).for_each(|(p, &d)| *p += w * d);
+                }
+            }
+            all.push(frame);
+        }
+        all
+    };
+    let positions = evaluate(&m.positions, &position_deltas);
+    let normals = if normals { evaluate(&m.normals, &normal_deltas) } else { Vec::new() };
+    for (attribute, all) in [("positions", &positions), ("normals", &normals)] {
+        for (k, frame) in all.iter().enumerate() {
+            if let Some(v) = frame.iter().position(|p| !p.is_finite()) {
+                return Err(parse(format!(
+                    "{here}: {attribute} of keyframe {k} at vertex {v} is not finite: {:?}",
+                    frame[v]
+                )));
+            }
+        }
+    }
+    Ok(MorphAnimation {
+        name: anim.name().unwrap_or_default().to_owned(),
+        times,
+        positions,
+        normals,
+    })
 }
 
 /// Where a buffer's bytes are: the GLB BIN chunk (shared, never copied) or

@@ -1,18 +1,20 @@
 //! Mesh export and import: glTF 2.0 (`.glb`, `.gltf` + `.bin`), Wavefront
 //! OBJ and STL (binary and ASCII) — the one exporter and importer per format.
 //!
-//! Exporters take a [`Scene`]: named [`Node`]s, each a [`Mesh`], a transform
-//! and a basic PBR [`Material`]. Importers answer plain [`Mesh`]es (one per
-//! OBJ object, STL solid or glTF primitive instance), so that external models
-//! can be collided with. Every reader takes untrusted bytes: it answers a
+//! Exporters take a [`Scene`]: named [`Node`]s, each a [`Mesh`], a transform,
+//! a basic PBR [`Material`] and, optionally, a [`MorphAnimation`] (the mesh's
+//! vertices baked frame by frame, written to glTF as morph targets).
+//! Importers answer plain [`Mesh`]es (one per OBJ object, STL solid or glTF
+//! primitive instance), so that external models can be collided with;
+//! [`read_gltf_animated`] answers each glTF mesh with its morph animation. Every reader takes untrusted bytes: it answers a
 //! [`MeshError::Parse`] naming the line, accessor or buffer at fault, and
 //! never panics.
 //!
 //! | format | writes | reads |
 //! | --- | --- | --- |
-//! | glTF 2.0 | positions (with min/max), unit normals, `TEXCOORD_0`, `u16`/`u32` indices, a metallic-roughness material per node, node names and TRS transforms | triangle, strip and fan primitives of the default scene with their world transforms; `f32` or normalized-integer texture coordinates |
-//! | OBJ | `o` per node, `v`/`vt`/`vn`, `f v/vt/vn`, in world space | `v`, `vt`, `vn`, `f` in all four forms, negative indices, polygons fan-triangulated, one mesh per `o` |
-//! | STL | binary or ASCII facets with face normals, in world space | binary (detected by its size, `84 + 50·n`) and ASCII; identical corners welded |
+//! | glTF 2.0 | positions (with min/max), unit normals, `TEXCOORD_0`, `u16`/`u32` indices, a metallic-roughness material per node, node names and TRS transforms; morph animations as position (and normal) morph targets with a `LINEAR` weights animation | triangle, strip and fan primitives of the default scene with their world transforms; `f32` or normalized-integer texture coordinates; with [`read_gltf_animated`], `LINEAR` morph-weights animations evaluated into frames |
+//! | OBJ | `o` per node, `v`/`vt`/`vn`, `f v/vt/vn`, in world space (an animated node's mesh, its frame 0) | `v`, `vt`, `vn`, `f` in all four forms, negative indices, polygons fan-triangulated, one mesh per `o` |
+//! | STL | binary or ASCII facets with face normals, in world space (an animated node's mesh, its frame 0) | binary (detected by its size, `84 + 50·n`) and ASCII; identical corners welded |
 //!
 //! Strips and fans are written as triangle lists ([`Mesh::to_triangle_list`]):
 //! glTF has no primitive restart, OBJ and STL have no strips. Texture
@@ -50,6 +52,9 @@
 //! * the vertex and index data a reader decodes, summed over every mesh and
 //!   instance, is checked against [`Limits::max_decoded_bytes`] before it is
 //!   allocated ([`MeshError::Limit`]);
+//! * [`read_gltf_animated`] checks a morph animation's keyframe count
+//!   against [`Limits::max_morph_frames`] and counts its targets, times,
+//!   weights, frames and blending work into the same decoded bytes;
 //! * a glTF file's external buffers are read from the model's folder only:
 //!   absolute paths, `..` components (also percent-encoded) and anything
 //!   that resolves outside the folder, through symbolic links too, are
@@ -61,6 +66,7 @@
 //!
 //! [`Limits::max_file_bytes`]: crate::limits::Limits::max_file_bytes
 //! [`Limits::max_decoded_bytes`]: crate::limits::Limits::max_decoded_bytes
+//! [`Limits::max_morph_frames`]: crate::limits::Limits::max_morph_frames
 
 // Sizes and counts come from untrusted files: convert them with checks.
 #![warn(clippy::cast_possible_truncation)]
@@ -68,15 +74,19 @@
 use crate::error::{MeshError, ParameterError};
 use crate::limits::{LimitError, Limits};
 use crate::mesh::Mesh;
-use glam::{Mat3, Mat4};
+use glam::{Mat3, Mat4, Vec3};
 use std::io::{Read as _, Write as _};
 use std::path::Path;
 
 mod gltf;
+mod morph;
 mod obj;
 mod stl;
 
-pub use self::gltf::{gltf_buffer_path, read_gltf, write_glb, write_gltf, write_gltf_embedded};
+pub use self::gltf::{
+    gltf_buffer_path, read_gltf, read_gltf_animated, write_glb, write_gltf, write_gltf_embedded,
+};
+pub use morph::MorphAnimation;
 pub use obj::{read_obj, write_obj};
 pub use stl::{read_stl, write_stl_ascii, write_stl_binary};
 
@@ -120,13 +130,22 @@ pub struct Node {
     pub transform: Mat4,
     /// The material.
     pub material: Material,
+    /// The mesh's vertices baked over time (frame 0 is [`mesh`](Self::mesh)),
+    /// written to glTF as morph targets; `None` for a still mesh.
+    pub morph_animation: Option<MorphAnimation>,
 }
 
 impl Node {
     /// A node with the identity transform and the default material.
     #[must_use]
     pub fn new(name: impl Into<String>, mesh: Mesh) -> Self {
-        Self { name: name.into(), mesh, transform: Mat4::IDENTITY, material: Material::default() }
+        Self {
+            name: name.into(),
+            mesh,
+            transform: Mat4::IDENTITY,
+            material: Material::default(),
+            morph_animation: None,
+        }
     }
 
     /// Set the transform.
@@ -140,6 +159,14 @@ impl Node {
     #[must_use]
     pub fn with_material(mut self, material: Material) -> Self {
         self.material = material;
+        self
+    }
+
+    /// Animate the mesh: `animation`'s frame 0 must be the node's mesh
+    /// (checked when the scene is written, [`MorphAnimation::validate`]).
+    #[must_use]
+    pub fn with_morph_animation(mut self, animation: MorphAnimation) -> Self {
+        self.morph_animation = Some(animation);
         self
     }
 
@@ -180,7 +207,8 @@ impl Scene {
         self
     }
 
-    /// Check every mesh ([`Mesh::validate`]) and transform (finite).
+    /// Check every mesh ([`Mesh::validate`]), transform (finite) and morph
+    /// animation ([`MorphAnimation::validate`]).
     pub(crate) fn validate(&self) -> Result<(), MeshError> {
         for (k, node) in self.nodes.iter().enumerate() {
             let bad = |source: MeshError| MeshError::InvalidNode {
@@ -198,6 +226,9 @@ impl Scene {
                 }
                 .into()));
             }
+            if let Some(anim) = &node.morph_animation {
+                anim.validate(&node.mesh).map_err(bad)?;
+            }
         }
         Ok(())
     }
@@ -209,13 +240,8 @@ pub(crate) fn transform_mesh(m: &mut Mesh, t: &Mat4) {
     if *t == Mat4::IDENTITY {
         return;
     }
-    for p in &mut m.positions {
-        *p = t.transform_point3(*p);
-    }
-    let n = Mat3::from_mat4(*t).inverse().transpose();
-    for v in &mut m.normals {
-        *v = (n * *v).normalize_or_zero();
-    }
+    transform_points(&mut m.positions, t);
+    transform_normals(&mut m.normals, t);
     for v in &mut m.tangents {
         let xyz = (Mat3::from_mat4(*t) * v.truncate()).normalize_or_zero();
         *v = xyz.extend(v.w);
@@ -227,6 +253,22 @@ pub(crate) fn transform_mesh(m: &mut Mesh, t: &Mat4) {
         for tri in m.indices.chunks_exact_mut(3) {
             tri.swap(1, 2);
         }
+    }
+}
+
+/// Apply `t` to points in place.
+pub(crate) fn transform_points(points: &mut [Vec3], t: &Mat4) {
+    for p in points {
+        *p = t.transform_point3(*p);
+    }
+}
+
+/// Apply `t` to normals in place: by the inverse transpose, renormalised
+/// (as [`transform_mesh`] does).
+pub(crate) fn transform_normals(normals: &mut [Vec3], t: &Mat4) {
+    let n = Mat3::from_mat4(*t).inverse().transpose();
+    for v in normals {
+        *v = (n * *v).normalize_or_zero();
     }
 }
 
@@ -509,5 +551,47 @@ pub fn load(path: impl AsRef<Path>) -> Result<Vec<Mesh>, MeshError> {
                 path.display()
             ),
         }),
+    }
+}
+
+/// Read the meshes of the file at `path` as [`load`] does, each with its
+/// morph animation: for `.glb` and `.gltf` files those
+/// [`read_gltf_animated`] reads, for OBJ and STL (which have no animation)
+/// every mesh with `None`.
+///
+/// ```
+/// use armature::io::{self, MorphAnimation, Node, Scene};
+/// let dir = tempfile::tempdir()?;
+/// let mesh = armature::mesh::Mesh {
+///     positions: vec![glam::Vec3::ZERO, glam::Vec3::X, glam::Vec3::Y],
+///     indices: vec![0, 1, 2],
+///     ..Default::default()
+/// };
+/// let mut moved = mesh.clone();
+/// moved.positions[0].z = 1.0;
+/// let anim = MorphAnimation::new("rise").with_frame(0.0, &mesh).with_frame(0.5, &moved);
+/// let scene = Scene::new().with_node(Node::new("t", mesh).with_morph_animation(anim.clone()));
+/// let path = dir.path().join("rise.gltf");
+/// io::save(&path, &scene)?;
+/// let back = io::load_animated(&path)?;
+/// assert_eq!(back[0].1.as_ref(), Some(&anim));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
+/// # Errors
+/// As [`load`] and [`read_gltf_animated`].
+pub fn load_animated(
+    path: impl AsRef<Path>,
+) -> Result<Vec<(Mesh, Option<MorphAnimation>)>, MeshError> {
+    let path = path.as_ref();
+    match extension(path)?.as_str() {
+        "glb" | "gltf" => {
+            let folder = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            read_gltf_animated(&read_file(path)?, Some(folder))
+        }
+        _ => Ok(load(path)?.into_iter().map(|m| (m, None)).collect()),
     }
 }

@@ -264,12 +264,13 @@ struct Seeded<'a, S: ?Sized> {
 impl<S: Surface + ?Sized> Surface for Seeded<'_, S> {
     forward_surface!(self => self.inner;
         domain partials point second_partials closure sample_grid sample_points_grid normal);
-    fn parameter_breaks(&self) -> (Vec<f64>, Vec<f64>) {
-        (self.us.clone(), self.vs.clone())
+    fn parameter_breaks_into(&self, u: &mut Vec<f64>, v: &mut Vec<f64>) {
+        u.clone_from(&self.us);
+        v.clone_from(&self.vs);
     }
 }
 
-/// The interior values of a line set (what [`Surface::parameter_breaks`] gives).
+/// The interior values of a line set (what [`Surface::parameter_breaks_into`] gives).
 fn interior(lines: &[f64]) -> Vec<f64> {
     match lines {
         [_, mid @ .., _] => mid.to_vec(),

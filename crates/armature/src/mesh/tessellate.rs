@@ -6,7 +6,7 @@
 //! it, there are no T-junctions.
 //!
 //! * **Uniform**: `u_segments × v_segments` cells.
-//! * **Adaptive**: starting from the surface's [`Surface::parameter_breaks`]
+//! * **Adaptive**: starting from the surface's [`Surface::parameter_breaks_into`]
 //!   (knot lines, patch boundaries, the corners of a polyline profile), a u or
 //!   v line is split where any cell beside it fails the chord-height
 //!   (deflection) test — the distance between the surface and the triangles
@@ -90,7 +90,7 @@ impl TessellationOptions {
     };
 
     /// A uniform grid of `u × v` cells, evenly spaced over the domain. Unlike
-    /// adaptive mode it does not put lines on [`Surface::parameter_breaks`]:
+    /// adaptive mode it does not put lines on [`Surface::parameter_breaks_into`]:
     /// a crease (a polyline corner) between two lines is cut.
     #[must_use]
     pub const fn uniform(u: usize, v: usize) -> Self {
@@ -163,11 +163,11 @@ impl TessellationOptions {
             validate::positive("tolerance", t)?;
         }
         if !(self.angle_tolerance.is_finite() && self.angle_tolerance > 0.0) {
-            return Err(MeshError::Parameter(ParameterError::Scalar {
-                name: "angle_tolerance",
-                expected: "positive and finite (radians)",
-                value: self.angle_tolerance,
-            }));
+            return validate::scalar(
+                "angle_tolerance",
+                "positive and finite (radians)",
+                self.angle_tolerance,
+            );
         }
         if self.max_lines < 2 {
             return Err(ParameterError::Count {
@@ -360,7 +360,8 @@ fn start_lines<S: Surface + ?Sized>(
     budget: &Budget,
 ) -> Result<(Vec<f64>, Vec<f64>), MeshError> {
     let dom = surface.domain();
-    let (ub, vb) = surface.parameter_breaks();
+    let (mut ub, mut vb) = (Vec::new(), Vec::new());
+    surface.parameter_breaks_into(&mut ub, &mut vb);
     let uniform = options.tolerance.is_none();
     let u = StartLines::new(dom.u, &ub, options.u_segments, uniform);
     let v = StartLines::new(dom.v, &vb, options.v_segments, uniform);

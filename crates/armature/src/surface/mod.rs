@@ -34,7 +34,7 @@ macro_rules! forward_surface {
     ($self:ident => $inner:expr) => {
         $crate::surface::forward_surface!($self => $inner;
             domain partials point second_partials closure sample_grid sample_points_grid
-            parameter_breaks normal);
+            parameter_breaks_into normal);
     };
     ($self:ident => $inner:expr; $($method:ident)+) => {
         $($crate::surface::forward_surface!(@method $method $self => $inner);)+
@@ -80,9 +80,9 @@ macro_rules! forward_surface {
             $inner.sample_points_grid(us, vs, points);
         }
     };
-    (@method parameter_breaks $self:ident => $inner:expr) => {
-        fn parameter_breaks(&$self) -> (Vec<f64>, Vec<f64>) {
-            $inner.parameter_breaks()
+    (@method parameter_breaks_into $self:ident => $inner:expr) => {
+        fn parameter_breaks_into(&$self, u: &mut Vec<f64>, v: &mut Vec<f64>) {
+            $inner.parameter_breaks_into(u, v)
         }
     };
     (@method normal $self:ident => $inner:expr) => {
@@ -94,14 +94,14 @@ macro_rules! forward_surface {
 pub(crate) use forward_surface;
 
 mod any;
-pub mod heightmap;
+pub mod height_field;
 pub mod lathe;
 mod nurbs;
 mod patch;
 mod primitives;
 pub mod track;
 pub use any::{AnySurface, HeightFieldTile};
-pub use heightmap::{
+pub use height_field::{
     HeightField, HeightFieldDescription, MountainOptions, Tile, TileGrid, Wave, WaveKind,
 };
 pub use lathe::{FrustumStack, Lathe, LatheOptions, Profile};
@@ -258,10 +258,12 @@ pub trait Surface {
     }
 
     /// Interior parameter values where the surface may be less smooth (knot
-    /// lines, patch boundaries), `(u values, v values)`. Tessellators put grid
-    /// lines there. The default is none.
-    fn parameter_breaks(&self) -> (Vec<f64>, Vec<f64>) {
-        (Vec::new(), Vec::new())
+    /// lines, patch boundaries), in increasing order, into caller-owned
+    /// buffers (cleared first): `u` values and `v` values. Tessellators put
+    /// grid lines there. The default is none.
+    fn parameter_breaks_into(&self, u: &mut Vec<f64>, v: &mut Vec<f64>) {
+        u.clear();
+        v.clear();
     }
 
     /// The unit normal `S_u × S_v / |S_u × S_v|` (orientation: see the module

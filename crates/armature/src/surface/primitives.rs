@@ -264,7 +264,7 @@ pub fn make_compatible(curves: &[NurbsCurve3]) -> Result<Vec<NurbsCurve3>, Surfa
         // and t for the first span (A5.9 on the clamped form).
         let t = p - c.degree();
         let (a, b) = c.domain();
-        let spans = c.knot_vector().distinct().iter().filter(|&&(x, _)| x > a && x < b).count() + 1;
+        let spans = c.knot_vector().distinct().filter(|&(x, _)| x > a && x < b).count() + 1;
         let elevated =
             (c.num_control_points() as u64).saturating_add((t as u64).saturating_mul(spans as u64));
         Limits::check(
@@ -282,7 +282,7 @@ pub fn make_compatible(curves: &[NurbsCurve3]) -> Result<Vec<NurbsCurve3>, Surfa
     // tolerance above the cluster's first (smallest) value.
     let mut all: Vec<f64> = cs
         .iter()
-        .flat_map(|c| c.knot_vector().distinct().into_iter().map(|(x, _)| x))
+        .flat_map(|c| c.knot_vector().distinct().map(|(x, _)| x))
         .filter(|&x| x > 0.0 && x < 1.0)
         .collect();
     all.sort_by(f64::total_cmp);

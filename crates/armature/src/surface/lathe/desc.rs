@@ -86,7 +86,7 @@ impl LatheDescription {
         };
         let mut o = LatheOptions::DEFAULT
             .with_axis(DVec3::from(self.axis.origin), DVec3::from(self.axis.direction))
-            .with_sweep(self.sweep_radians[0], self.sweep_radians[1])
+            .with_sweep_radians(self.sweep_radians[0], self.sweep_radians[1])
             .with_caps(self.caps);
         o.reference = self.axis.reference.map(DVec3::from);
         Lathe::new(profile, o)

@@ -152,7 +152,7 @@ impl LatheOptions {
 
     /// A partial (or full) sweep from `start` to `end` radians.
     #[must_use]
-    pub const fn with_sweep(mut self, start: f64, end: f64) -> Self {
+    pub const fn with_sweep_radians(mut self, start: f64, end: f64) -> Self {
         self.sweep = (start, end);
         self
     }
@@ -313,11 +313,7 @@ fn make_frame(o: &LatheOptions) -> Result<Frame, SurfaceError> {
 fn make_sweep((start, end): (f64, f64)) -> Result<Sweep, SurfaceError> {
     for v in [start, end] {
         if !v.is_finite() {
-            return Err(SurfaceError::Parameter(ParameterError::Scalar {
-                name: "sweep",
-                expected: "finite angles in radians",
-                value: v,
-            }));
+            return validate::scalar("sweep", "finite angles in radians", v);
         }
     }
     if !(start < end) {
@@ -325,11 +321,7 @@ fn make_sweep((start, end): (f64, f64)) -> Result<Sweep, SurfaceError> {
     }
     let span = end - start;
     if span > TAU * (1.0 + 1e-12) {
-        return Err(SurfaceError::Parameter(ParameterError::Scalar {
-            name: "sweep angle",
-            expected: "at most 2π",
-            value: span,
-        }));
+        return validate::scalar("sweep angle", "at most 2π", span);
     }
     let full = span >= TAU * (1.0 - 1e-12);
     Ok(Sweep { start, end: if full { start + TAU } else { end }, full })
@@ -357,11 +349,7 @@ fn check_samples(samples: &[(f64, f64)]) -> Result<f64, SurfaceError> {
 fn check_interval(a: f64, b: f64) -> Result<(), SurfaceError> {
     for v in [a, b] {
         if !v.is_finite() {
-            return Err(SurfaceError::Parameter(ParameterError::Scalar {
-                name: "profile interval",
-                expected: "finite",
-                value: v,
-            }));
+            return validate::scalar("profile interval", "finite", v);
         }
     }
     if !(a < b) {
@@ -369,11 +357,7 @@ fn check_interval(a: f64, b: f64) -> Result<(), SurfaceError> {
     }
     if !(b - a).is_finite() {
         // The validation grid `a + (b − a)·i/N` would be NaN at i = 0.
-        return Err(SurfaceError::Parameter(ParameterError::Scalar {
-            name: "profile interval",
-            expected: "of finite width b − a",
-            value: b - a,
-        }));
+        return validate::scalar("profile interval", "of finite width b − a", b - a);
     }
     Ok(())
 }
@@ -434,11 +418,7 @@ impl Lathe {
                     });
                 }
                 if let Some(&c) = p.coefficients.iter().find(|c| !c.is_finite()) {
-                    return Err(SurfaceError::Parameter(ParameterError::Scalar {
-                        name: "polynomial coefficient",
-                        expected: "finite",
-                        value: c,
-                    }));
+                    return validate::scalar("polynomial coefficient", "finite", c);
                 }
                 check_interval(p.a, p.b)?;
                 let s: Vec<(f64, f64)> =
@@ -486,7 +466,7 @@ impl Lathe {
             Profile::Curve(c) => {
                 let (a, b) = c.domain();
                 let mut params: Vec<f64> = grid(a, b, VALIDATION_INTERVALS).collect();
-                params.extend(c.knot_vector().distinct().iter().map(|k| k.0));
+                params.extend(c.knot_vector().distinct().map(|k| k.0));
                 params.retain(|&t| t >= a && t <= b);
                 params.sort_by(f64::total_cmp);
                 params.dedup();
@@ -827,21 +807,17 @@ impl Surface for Lathe {
     }
 
     /// The polyline's corners or the profile curve's interior knots, in v.
-    fn parameter_breaks(&self) -> (Vec<f64>, Vec<f64>) {
-        let v = match &self.profile {
-            Profile::Polyline(pts) => (1..pts.len().saturating_sub(1)).map(|i| i as f64).collect(),
+    fn parameter_breaks_into(&self, u: &mut Vec<f64>, v: &mut Vec<f64>) {
+        u.clear();
+        v.clear();
+        match &self.profile {
+            Profile::Polyline(pts) => v.extend((1..pts.len().saturating_sub(1)).map(|i| i as f64)),
             Profile::Curve(c) => {
                 let (a, b) = c.domain();
-                c.knot_vector()
-                    .distinct()
-                    .into_iter()
-                    .map(|(k, _)| k)
-                    .filter(|&k| k > a && k < b)
-                    .collect()
+                v.extend(c.knot_vector().distinct().map(|(k, _)| k).filter(|&k| k > a && k < b));
             }
-            _ => Vec::new(),
-        };
-        (Vec::new(), v)
+            _ => {}
+        }
     }
 
     /// `x'·R − r'·A` normalised: the outward normal, exact at `r = 0` too

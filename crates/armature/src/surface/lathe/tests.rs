@@ -313,7 +313,7 @@ fn looser_tolerance_is_honoured_and_reported() {
 
 #[test]
 fn partial_sweep_mass_properties_are_a_typed_error() {
-    let o = LatheOptions::DEFAULT.with_sweep(0.0, PI);
+    let o = LatheOptions::DEFAULT.with_sweep_radians(0.0, PI);
     let l = Lathe::new(Profile::polynomial([1.0], 0.0, 1.0), o).unwrap();
     assert!(matches!(
         l.solid(1.0, 1e-9),
@@ -426,10 +426,10 @@ fn closure_and_partial_sweeps() {
         Lathe::new(p(), LatheOptions::DEFAULT).unwrap().closure(),
         Closure { u: true, v: false }
     );
-    let half = Lathe::new(p(), LatheOptions::DEFAULT.with_sweep(-1.0, 1.0)).unwrap();
+    let half = Lathe::new(p(), LatheOptions::DEFAULT.with_sweep_radians(-1.0, 1.0)).unwrap();
     assert_eq!(half.closure(), Closure::default());
     assert_eq!(half.domain().u, (-1.0, 1.0));
-    let full = Lathe::new(p(), LatheOptions::DEFAULT.with_sweep(1.0, 1.0 + TAU)).unwrap();
+    let full = Lathe::new(p(), LatheOptions::DEFAULT.with_sweep_radians(1.0, 1.0 + TAU)).unwrap();
     assert!(full.is_full_sweep());
 }
 
@@ -704,14 +704,14 @@ fn invalid_zero_axis_and_parallel_reference() {
 #[test]
 fn invalid_sweeps() {
     let p = || Profile::polynomial([1.0], 0.0, 1.0);
-    let e = Lathe::new(p(), opts().with_sweep(1.0, 0.5)).unwrap_err();
+    let e = Lathe::new(p(), opts().with_sweep_radians(1.0, 0.5)).unwrap_err();
     assert_eq!(e, SurfaceError::InvertedDomain { name: "sweep", start: 1.0, end: 0.5 });
-    let e = Lathe::new(p(), opts().with_sweep(0.0, 7.0)).unwrap_err();
+    let e = Lathe::new(p(), opts().with_sweep_radians(0.0, 7.0)).unwrap_err();
     assert!(matches!(
         e,
         SurfaceError::Parameter(ParameterError::Scalar { name: "sweep angle", .. })
     ));
-    let e = Lathe::new(p(), opts().with_sweep(0.0, f64::NAN)).unwrap_err();
+    let e = Lathe::new(p(), opts().with_sweep_radians(0.0, f64::NAN)).unwrap_err();
     assert!(matches!(e, SurfaceError::Parameter(ParameterError::Scalar { name: "sweep", .. })));
 }
 
@@ -1001,7 +1001,7 @@ fn caps_take_part_in_ray_queries() {
 fn partial_sweep_leaves_a_wedge_open() {
     // Half a cylinder, θ ∈ [0, π] about +y: the side towards −z (θ = π/2) is
     // present, the side towards +z is missing.
-    let o = opts().with_sweep(0.0, PI);
+    let o = opts().with_sweep_radians(0.0, PI);
     let l = Lathe::new(Profile::polynomial([1.0], 0.0, 1.0), o).unwrap();
     assert_eq!(l.binormal(), DVec3::NEG_Z);
     let s = FrustumStack::new(&l, 2).unwrap();

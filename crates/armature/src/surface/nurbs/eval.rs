@@ -274,12 +274,14 @@ impl Surface for NurbsSurface {
     fn sample_points_grid(&self, us: &[f64], vs: &[f64], points: &mut Vec<DVec3>) {
         NurbsSurface::sample_points_grid(self, us, vs, points);
     }
-    fn parameter_breaks(&self) -> (Vec<f64>, Vec<f64>) {
-        let inner = |k: &KnotVector| {
+    fn parameter_breaks_into(&self, u: &mut Vec<f64>, v: &mut Vec<f64>) {
+        let inner = |k: &KnotVector, out: &mut Vec<f64>| {
             let (a, b) = k.domain();
-            k.distinct().into_iter().map(|(x, _)| x).filter(|&x| x > a && x < b).collect()
+            out.clear();
+            out.extend(k.distinct().map(|(x, _)| x).filter(|&x| x > a && x < b));
         };
-        (inner(&self.ku), inner(&self.kv))
+        inner(&self.ku, u);
+        inner(&self.kv, v);
     }
     /// As the trait's default, but at a degenerate point where one partial
     /// vanishes (a pole, a collapsed edge) the limit normal comes exactly from

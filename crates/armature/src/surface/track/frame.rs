@@ -4,7 +4,6 @@
 //! see the [module docs](super).
 
 use crate::curve::CatmullRom;
-use crate::error::ParameterError;
 use crate::error::SurfaceError;
 use crate::limits::{LimitError, Limits};
 use crate::validate;
@@ -72,9 +71,7 @@ impl FrameOptions {
     }
 
     pub(super) fn validate(&self) -> Result<(), SurfaceError> {
-        let bad = |name, expected, value| {
-            Err(SurfaceError::Parameter(ParameterError::Scalar { name, expected, value }))
-        };
+        let bad = validate::scalar::<(), SurfaceError>;
         let (lo, hi) = (self.rmf_within_degrees, self.vertical_beyond_degrees);
         if !(lo > 0.0 && lo < 90.0) {
             return bad("rmf_within_degrees", "in (0, 90)", lo);

@@ -152,8 +152,9 @@ impl Surface for TrackSweep {
         Closure { u: self.track.is_closed(), v: self.closed }
     }
 
-    fn parameter_breaks(&self) -> (Vec<f64>, Vec<f64>) {
-        (interior(self.track.centre.knots()), Vec::new())
+    fn parameter_breaks_into(&self, u: &mut Vec<f64>, v: &mut Vec<f64>) {
+        interior(self.track.centre.knots(), u);
+        v.clear();
     }
 }
 

@@ -349,15 +349,17 @@ impl Surface for Track {
     }
 
     /// The centre line's knots (its segments join there with C¹ continuity).
-    fn parameter_breaks(&self) -> (Vec<f64>, Vec<f64>) {
-        (interior(self.centre.knots()), Vec::new())
+    fn parameter_breaks_into(&self, u: &mut Vec<f64>, v: &mut Vec<f64>) {
+        interior(self.centre.knots(), u);
+        v.clear();
     }
 }
 
-/// The values of `knots` strictly between the first and the last.
-pub(super) fn interior(knots: &[f64]) -> Vec<f64> {
-    match knots {
-        [_, inner @ .., _] => inner.to_vec(),
-        _ => Vec::new(),
+/// The values of `knots` strictly between the first and the last, into `out`
+/// (cleared first).
+pub(super) fn interior(knots: &[f64], out: &mut Vec<f64>) {
+    out.clear();
+    if let [_, inner @ .., _] = knots {
+        out.extend_from_slice(inner);
     }
 }
