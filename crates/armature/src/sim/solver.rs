@@ -36,6 +36,7 @@ use super::self_collision::SelfCollision;
 use crate::error::{ParameterError, SimError};
 use crate::limits::Limits;
 use glam::Vec3;
+use wide::f32x8;
 
 /// The longest time step [`Solver::step`] accepts, in seconds. Longer steps
 /// are refused ([`SimError::TimeStep`]): a quarter of a second is already
@@ -267,8 +268,15 @@ pub struct Energy {
     pub kinetic: f64,
     /// `−Σ m g·x` over free particles (zero at the origin).
     pub gravitational: f64,
-    /// `Σ C² / (2α)` over the constraints with `α > 0` (a tether only when
-    /// stretched).
+    /// The elastic energy of the constraints with `α > 0`: `Σ ½ α |f|²`,
+    /// `f = λ / h²` the force each constraint applied in the last substep
+    /// (its multiplier λ over the substep length squared), which is
+    /// `Σ C² / (2α)` where the substep's projection converged (`C = −α f`).
+    /// The force form is the one to watch for near-rigid fabrics: their
+    /// small residual violations, divided by a tiny α, would count as
+    /// joules that are not there. Before the first step (and after a
+    /// recolouring, [`Solver::set_mass`]) it is `Σ C² / (2α)` of the
+    /// positions; a tether counts only when stretched.
     pub elastic: f64,
 }
 
@@ -310,6 +318,19 @@ struct Packed {
     lo: f32,
 }
 
+/// The factors of one constraint for the current substep length, so that
+/// the hot loop reads neither masses nor compliances: `Δλ = −C · inv` and
+/// the ends move by `∓ C · k / |d| · d`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Factors {
+    /// `1 / (w_a + w_b + α / h²)`, 0 when neither end moves.
+    inv: f32,
+    /// `inv · w_a`.
+    ka: f32,
+    /// `inv · w_b` (0 for an attachment).
+    kb: f32,
+}
+
 /// A run of `packed` of one colour.
 #[derive(Debug, Clone, Copy)]
 struct Colour {
@@ -327,7 +348,7 @@ struct Move {
 }
 
 /// Per-substep coefficients of the projection.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Coeffs {
     inv_h2: f32,
     /// `β / h`: `γ = α · beta_over_h`.
@@ -358,6 +379,14 @@ pub struct Solver {
     constraints: Vec<Constraint>,
     targets: Vec<Vec3>,
     packed: Vec<Packed>,
+    /// The per-step factors of each packed constraint for the current
+    /// substep length `inv_den_h`.
+    inv_den: Vec<Factors>,
+    inv_den_h: f32,
+    /// Each packed constraint's multiplier in the last substep (N·s²).
+    lambda: Vec<f32>,
+    /// `1 / h²` of that substep; 0 before the first step.
+    lambda_inv_h2: f32,
     colours: Vec<Colour>,
     recolour: bool,
     options: SolverOptions,
@@ -389,6 +418,10 @@ impl Solver {
             constraints: constraints.list,
             targets: constraints.targets,
             packed: Vec::new(),
+            inv_den: Vec::new(),
+            inv_den_h: 0.0,
+            lambda: Vec::new(),
+            lambda_inv_h2: 0.0,
             colours: Vec::new(),
             recolour: true,
             options: *options,
@@ -450,6 +483,11 @@ impl Solver {
                 }
             }
         }
+        self.inv_den.resize(self.packed.len(), Factors::default());
+        self.inv_den_h = 0.0;
+        self.lambda.clear();
+        self.lambda.resize(self.packed.len(), 0.0);
+        self.lambda_inv_h2 = 0.0;
         let widest = self.colours.iter().map(|c| c.end - c.start).max().unwrap_or(0);
         self.scratch.resize(widest, [Vec3::ZERO; 2]);
         self.recolour = false;
@@ -526,6 +564,7 @@ impl Solver {
     pub fn set_mass(&mut self, i: usize, mass: f32) -> Result<(), SimError> {
         let was_pinned = self.particles.is_pinned(i);
         self.particles.set_mass(i, mass)?;
+        self.inv_den_h = 0.0;
         if was_pinned && !self.particles.is_pinned(i) {
             self.recolour = true;
         }
@@ -682,6 +721,9 @@ impl Solver {
             self.build_colours();
         }
         let h = dt / n as f32;
+        if self.inv_den_h != h {
+            self.set_denominators(h);
+        }
         let mut moves = std::mem::take(&mut self.moves);
         for m in &mut moves {
             m.start = self.particles.positions[m.i as usize];
@@ -715,6 +757,23 @@ impl Solver {
             contacts,
             self_contacts,
         })
+    }
+
+    /// `inv_den` for substeps of length `h`.
+    fn set_denominators(&mut self, h: f32) {
+        let inv_h2 = 1.0 / (h * h);
+        let w = &self.particles.inv_mass;
+        for colour in &self.colours {
+            let range = colour.start..colour.end;
+            for (c, f) in self.packed[range.clone()].iter().zip(&mut self.inv_den[range]) {
+                let wa = w[c.a as usize];
+                let wb = if colour.attach { 0.0 } else { w[c.b as usize] };
+                let wsum = wa + wb;
+                let inv = if wsum > 0.0 { 1.0 / (wsum + c.alpha * inv_h2) } else { 0.0 };
+                *f = Factors { inv, ka: inv * wa, kb: inv * wb };
+            }
+        }
+        self.inv_den_h = h;
     }
 
     /// One substep; returns the collider and self-collision contacts.
@@ -767,18 +826,19 @@ impl Solver {
         let damp = self.options.constraint_damping > 0.0;
         let parallel = self.options.parallel;
         for colour in &self.colours {
-            let packed = &self.packed[colour.start..colour.end];
-            let scratch = &mut self.scratch[..packed.len()];
-            let args = (
-                packed,
-                &mut p.positions[..],
-                &p.previous[..],
-                &p.inv_mass[..],
-                &self.targets[..],
+            let range = colour.start..colour.end;
+            let args = ProjectArgs {
+                packed: &self.packed[range.clone()],
+                factors: &self.inv_den[range.clone()],
+                lambda: &mut self.lambda[range.clone()],
+                x: &mut p.positions[..],
+                x0: &p.previous[..],
+                w: &p.inv_mass[..],
+                targets: &self.targets[..],
                 k,
-                scratch,
+                scratch: &mut self.scratch[..range.len()],
                 parallel,
-            );
+            };
             match (colour.attach, damp) {
                 (false, false) => project::<false, false>(args),
                 (false, true) => project::<false, true>(args),
@@ -786,6 +846,7 @@ impl Solver {
                 (true, true) => project::<true, true>(args),
             }
         }
+        self.lambda_inv_h2 = k.inv_h2;
         let contacts = if self.colliders.is_empty() {
             0
         } else {
@@ -819,8 +880,17 @@ impl Solver {
                 e.gravitational -= m * f64::from(g.dot(*x));
             }
         }
-        for c in &self.constraints {
-            if c.compliance > 0.0 {
+        if self.lambda_inv_h2 > 0.0 {
+            // ½ α |f|² with the force f = λ / h² the last substep applied.
+            let inv_h2 = f64::from(self.lambda_inv_h2);
+            for (c, &l) in self.packed.iter().zip(&self.lambda) {
+                if c.alpha > 0.0 {
+                    let f = f64::from(l) * inv_h2;
+                    e.elastic += 0.5 * f64::from(c.alpha) * f * f;
+                }
+            }
+        } else {
+            for c in self.constraints.iter().filter(|c| c.compliance > 0.0) {
                 let cv = f64::from(self.violation(c));
                 e.elastic += cv * cv / (2.0 * f64::from(c.compliance));
             }
@@ -873,31 +943,46 @@ impl Solver {
     }
 }
 
-type ProjectArgs<'a> = (
-    &'a [Packed],
-    &'a mut [Vec3],
-    &'a [Vec3],
-    &'a [f32],
-    &'a [Vec3],
-    Coeffs,
-    &'a mut [[Vec3; 2]],
-    bool,
-);
+/// The slices and coefficients one colour's projection reads and writes.
+struct ProjectArgs<'a> {
+    packed: &'a [Packed],
+    factors: &'a [Factors],
+    /// The Lagrange multiplier each constraint took in this substep.
+    lambda: &'a mut [f32],
+    x: &'a mut [Vec3],
+    x0: &'a [Vec3],
+    w: &'a [f32],
+    targets: &'a [Vec3],
+    k: Coeffs,
+    scratch: &'a mut [[Vec3; 2]],
+    parallel: bool,
+}
+
+/// Constraints gathered, solved and scattered together, eight SIMD lanes
+/// ([`wide::f32x8`]: two SSE registers on baseline x86-64, one AVX
+/// register where the target has it), no lane depending on another.
+const CHUNK: usize = 8;
 
 /// Project one colour: the corrections are independent, so computing them
-/// all first (in parallel) and applying them afterwards gives the same
-/// result as applying each at once.
+/// all first (in chunks, or in parallel) and applying them afterwards gives
+/// the same result as applying each at once.
 #[inline]
-fn project<const ATTACH: bool, const DAMP: bool>(
-    (packed, x, x0, w, targets, k, scratch, parallel): ProjectArgs<'_>,
-) {
+fn project<const ATTACH: bool, const DAMP: bool>(args: ProjectArgs<'_>) {
+    let ProjectArgs { packed, factors, lambda, x, x0, w, targets, k, scratch, parallel } = args;
     #[cfg(feature = "rayon")]
     if parallel && packed.len() >= PARALLEL_MIN_COLOUR {
         use rayon::prelude::*;
         let xs: &[Vec3] = x;
-        scratch.par_iter_mut().zip(packed.par_iter()).with_min_len(512).for_each(|(out, c)| {
-            *out = correction::<ATTACH, DAMP>(c, xs, x0, w, targets, k);
-        });
+        scratch
+            .par_iter_mut()
+            .zip(lambda.par_iter_mut())
+            .zip(packed.par_iter().zip(factors.par_iter()))
+            .with_min_len(512)
+            .for_each(|((out, l), (c, f))| {
+                let (dl, d) = correction::<ATTACH, DAMP>(c, f, xs, x0, w, targets, k);
+                *l = dl;
+                *out = d;
+            });
         for (c, d) in packed.iter().zip(scratch.iter()) {
             x[c.a as usize] += d[0];
             if !ATTACH {
@@ -907,8 +992,14 @@ fn project<const ATTACH: bool, const DAMP: bool>(
         return;
     }
     let _ = (scratch, parallel);
-    for c in packed {
-        let d = correction::<ATTACH, DAMP>(c, x, x0, w, targets, k);
+    let mut tail = (packed, factors, lambda);
+    if !DAMP {
+        tail = project_chunks::<ATTACH>(packed, factors, tail.2, x, targets);
+    }
+    let (packed, factors, lambda) = tail;
+    for ((c, f), l) in packed.iter().zip(factors).zip(lambda.iter_mut()) {
+        let (dl, d) = correction::<ATTACH, DAMP>(c, f, x, x0, w, targets, k);
+        *l = dl;
         x[c.a as usize] += d[0];
         if !ATTACH {
             x[c.b as usize] += d[1];
@@ -916,37 +1007,96 @@ fn project<const ATTACH: bool, const DAMP: bool>(
     }
 }
 
+/// The undamped projection of one colour, [`CHUNK`] constraints at a time:
+/// gather both ends, compute the lanes in SIMD, scatter the new positions.
+/// Each lane does exactly the IEEE operations of [`correction`] (no fused
+/// multiply–add), so the result is the same to the bit. Returns the
+/// constraints left over (fewer than a chunk).
+#[inline]
+fn project_chunks<'a, 'l, const ATTACH: bool>(
+    packed: &'a [Packed],
+    factors: &'a [Factors],
+    lambda: &'l mut [f32],
+    x: &mut [Vec3],
+    targets: &[Vec3],
+) -> (&'a [Packed], &'a [Factors], &'l mut [f32]) {
+    let (cs, c_tail) = packed.as_chunks::<CHUNK>();
+    let (fs, f_tail) = factors.as_chunks::<CHUNK>();
+    let (ls, l_tail) = lambda.as_chunks_mut::<CHUNK>();
+    for ((c, f), l) in cs.iter().zip(fs).zip(ls.iter_mut()) {
+        let mut a = [[0.0f32; CHUNK]; 3];
+        let mut b = [[0.0f32; CHUNK]; 3];
+        let mut rest = [0.0f32; CHUNK];
+        let mut lo = [0.0f32; CHUNK];
+        let mut inv = [0.0f32; CHUNK];
+        let mut ka = [0.0f32; CHUNK];
+        let mut kb = [0.0f32; CHUNK];
+        for (lane, (c, f)) in c.iter().zip(f).enumerate() {
+            let xa = x[c.a as usize];
+            let xb = if ATTACH { targets[c.b as usize] } else { x[c.b as usize] };
+            (a[0][lane], a[1][lane], a[2][lane]) = (xa.x, xa.y, xa.z);
+            (b[0][lane], b[1][lane], b[2][lane]) = (xb.x, xb.y, xb.z);
+            (rest[lane], lo[lane]) = (c.rest, c.lo);
+            (inv[lane], ka[lane], kb[lane]) = (f.inv, f.ka, f.kb);
+        }
+        let a = a.map(f32x8::new);
+        let b = b.map(f32x8::new);
+        let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let cv = (len - f32x8::new(rest)).max(f32x8::new(lo));
+        let ok = len.simd_gt(f32x8::splat(1e-12));
+        let zero = f32x8::ZERO;
+        *l = ok.select(-cv * f32x8::new(inv), zero).to_array();
+        let t = ok.select(-cv / len, zero);
+        let (sa, sb) = (t * f32x8::new(ka), t * f32x8::new(kb));
+        let na = [a[0] + d[0] * sa, a[1] + d[1] * sa, a[2] + d[2] * sa].map(f32x8::to_array);
+        let nb = [b[0] - d[0] * sb, b[1] - d[1] * sb, b[2] - d[2] * sb].map(f32x8::to_array);
+        for (lane, c) in c.iter().enumerate() {
+            x[c.a as usize] = Vec3::new(na[0][lane], na[1][lane], na[2][lane]);
+            if !ATTACH {
+                x[c.b as usize] = Vec3::new(nb[0][lane], nb[1][lane], nb[2][lane]);
+            }
+        }
+    }
+    (c_tail, f_tail, l_tail)
+}
+
 /// The XPBD correction of one distance constraint (λ = 0 at the start of
-/// the substep): the displacements of its two ends.
+/// the substep): its multiplier Δλ and the displacements of its two ends.
+/// `x0` and `k` are read only when damping (`DAMP`).
 #[inline(always)]
 fn correction<const ATTACH: bool, const DAMP: bool>(
     c: &Packed,
+    f: &Factors,
     x: &[Vec3],
     x0: &[Vec3],
     w: &[f32],
     targets: &[Vec3],
     k: Coeffs,
-) -> [Vec3; 2] {
+) -> (f32, [Vec3; 2]) {
     let (a, b) = (c.a as usize, c.b as usize);
     let xa = x[a];
-    let wa = w[a];
-    let (xb, wb) = if ATTACH { (targets[b], 0.0) } else { (x[b], w[b]) };
+    let xb = if ATTACH { targets[b] } else { x[b] };
     let d = xa - xb;
-    let len = d.length();
+    let len = (d.x * d.x + d.y * d.y + d.z * d.z).sqrt();
     let cv = (len - c.rest).max(c.lo);
-    let alpha = c.alpha * k.inv_h2;
-    let wsum = wa + wb;
-    if !(len > 1e-12 && cv != 0.0 && wsum > 0.0) {
-        return [Vec3::ZERO; 2];
+    if !(len > 1e-12) {
+        return (0.0, [Vec3::ZERO; 2]);
     }
-    // Δx = w·n·Δλ with n = d/|d|: one division for both the normal and Δλ.
-    let scale = if DAMP {
+    if DAMP {
+        let (wa, wb) = (w[a], if ATTACH { 0.0 } else { w[b] });
+        let wsum = wa + wb;
+        if wsum == 0.0 {
+            return (0.0, [Vec3::ZERO; 2]);
+        }
+        let alpha = c.alpha * k.inv_h2;
         let gamma = c.alpha * k.beta_over_h;
         let rel = if ATTACH { xa - x0[a] } else { (xa - x0[a]) - (xb - x0[b]) };
-        -(cv * len + gamma * d.dot(rel)) / (((1.0 + gamma) * wsum + alpha) * len * len)
-    } else {
-        -cv / ((wsum + alpha) * len)
-    };
-    let corr = d * scale;
-    [corr * wa, -corr * wb]
+        let dl = -(cv + gamma * d.dot(rel) / len) / ((1.0 + gamma) * wsum + alpha);
+        // Δx = w·(d/|d|)·Δλ.
+        let corr = d * (dl / len);
+        return (dl, [corr * wa, -corr * wb]);
+    }
+    let t = -cv / len;
+    (-cv * f.inv, [d * (t * f.ka), -(d * (t * f.kb))])
 }

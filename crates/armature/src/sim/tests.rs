@@ -764,3 +764,83 @@ fn a_particle_at_50_m_per_s_does_not_pass_a_1_cm_plate() {
         }
     }
 }
+
+#[test]
+fn a_hanging_cotton_cloth_stores_less_elastic_energy_than_gravity_released() {
+    // A near-rigid cloth falling from horizontal and swinging down: the
+    // elastic energy its constraints report (½ α |f|² of the forces they
+    // applied) is bounded by the gravitational energy released, and for
+    // cotton (warp and weft α = 10⁻⁶ m/N) a small part of it. The position
+    // form Σ C² / (2α) of the same state counts the one-iteration residual
+    // as energy and is many times larger.
+    let options = ClothOptions::DEFAULT
+        .with_grid(24, 24)
+        .with_pins([GridIndex::new(0, 0), GridIndex::new(23, 0)]);
+    let mut cloth = Cloth::rectangle(Vec3::ZERO, Vec3::X, Vec3::Z, &options).unwrap();
+    let e0 = cloth.solver().energy();
+    let mut worst = 0.0f64;
+    for frame in 0..120 {
+        let e = cloth.step(1.0 / 60.0).unwrap().energy;
+        let released = e0.gravitational - e.gravitational;
+        if frame >= 30 {
+            assert!(released > 0.0, "frame {frame}: {released} J released");
+            assert!(e.elastic >= 0.0 && e.elastic < 0.05 * released, "frame {frame}: {e:?}");
+            worst = worst.max(e.elastic / released);
+        }
+    }
+    let s = cloth.solver();
+    let residual: f64 = s
+        .constraints()
+        .iter()
+        .filter(|c| c.compliance > 0.0)
+        .map(|c| {
+            let x = s.particles().positions();
+            let cv = f64::from(x[c.i as usize].distance(x[c.j as usize]) - c.rest);
+            let cv = if c.kind == ConstraintKind::Tether { cv.max(0.0) } else { cv };
+            cv * cv / (2.0 * f64::from(c.compliance))
+        })
+        .sum();
+    let e = s.energy();
+    println!(
+        "hanging cotton: elastic {:.4} J (at most {:.2} % of the gravitational energy released); Σ C²/(2α) of the same state {residual:.2} J",
+        e.elastic,
+        100.0 * worst
+    );
+    assert!(residual > 10.0 * e.elastic, "{residual} vs {}", e.elastic);
+}
+
+#[test]
+fn a_free_rubber_cloth_without_gravity_or_damping_never_gains_energy() {
+    // Unpinned rubber, no gravity, no damping, every particle kicked at
+    // random: a conservative system that the implicit substeps can only
+    // dissipate, so the total never rises above its start.
+    let solver = SolverOptions::DEFAULT.with_gravity(Vec3::ZERO);
+    let options =
+        ClothOptions::DEFAULT.with_grid(16, 16).with_fabric(Fabric::RUBBER).with_solver(solver);
+    let mut cloth = Cloth::rectangle(Vec3::ZERO, Vec3::X, Vec3::Z, &options).unwrap();
+    let mut rng = SplitMix64::new(7);
+    for i in 0..cloth.positions().len() {
+        let v = Vec3::new(rng.f32_in(-1.0, 1.0), rng.f32_in(-1.0, 1.0), rng.f32_in(-1.0, 1.0));
+        cloth.solver_mut().set_velocity(i, v).unwrap();
+    }
+    // Random kicks put most of the energy in the highest modes, which the
+    // implicit substeps damp fastest. The measured total is not an exact
+    // invariant of the discrete system (the elastic part is that of the
+    // forces the last substep applied, not converged ones), so from step to
+    // step it may trade a little back and forth; it never rises above the
+    // energy the cloth started with.
+    let e0 = cloth.solver().energy().total();
+    let (mut last, mut peak, mut rise) = (e0, e0, 0.0f64);
+    for _ in 0..300 {
+        let e = cloth.step(1.0 / 60.0).unwrap().energy.total();
+        rise = rise.max(e / last - 1.0);
+        peak = peak.max(e);
+        last = e;
+    }
+    println!(
+        "free rubber: {e0:.5} J → {last:.5} J over 5 s, never above the start; largest rise from one step to the next {:.2} %",
+        100.0 * rise
+    );
+    assert!(peak <= e0 * (1.0 + 1e-6), "energy rose from {e0} to {peak}");
+    assert!(last > 0.0 && last < e0);
+}
