@@ -6,7 +6,8 @@
 //!
 //! `cargo run --release -p armature --example cloth` (add `-- parallel` to
 //! project large colours on rayon's pool, `-- substeps=N` to try another
-//! count; the stretch bound is asserted whatever the count).
+//! count, `-- tethers=N` to tether each particle to its N nearest pins; the
+//! stretch bound is asserted whatever the settings).
 
 use armature::sim::{Cloth, ClothOptions, ConstraintKind, GridIndex};
 use glam::Vec3;
@@ -18,11 +19,14 @@ fn main() -> Result<(), armature::SimError> {
     let substeps = std::env::args()
         .find_map(|a| a.strip_prefix("substeps=").and_then(|n| n.parse().ok()))
         .unwrap_or(ClothOptions::DEFAULT.solver.substeps);
+    let tethers = std::env::args()
+        .find_map(|a| a.strip_prefix("tethers=").and_then(|n| n.parse().ok()))
+        .unwrap_or(2);
     let solver = ClothOptions::DEFAULT.solver.with_parallel(parallel).with_substeps(substeps);
     let options = ClothOptions::DEFAULT
         .with_grid(n, n)
         .with_pins([GridIndex::new(0, 0), GridIndex::new(n - 1, 0)])
-        .with_tethers(2)
+        .with_tethers(tethers)
         .with_solver(solver);
     let mut cloth = Cloth::rectangle(Vec3::ZERO, Vec3::X, Vec3::Z, &options)?;
     let s = cloth.solver();

@@ -48,7 +48,9 @@ impl ConstraintKind {
 
 /// One distance constraint `C = |x_i − x_j| − rest` (for [`ConstraintKind::Attach`],
 /// `x_j` is the target point `j`) with compliance `α` (m/N, the inverse
-/// stiffness; 0 is rigid). Its elastic energy is `C² / (2α)`.
+/// stiffness; 0 is rigid). Its elastic energy is `C² / (2α)`, which the
+/// solver reports from the force the constraint applied, `½ α |f|²`
+/// ([`Energy::elastic`](crate::sim::Energy::elastic)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Constraint {
     /// What it stands for.

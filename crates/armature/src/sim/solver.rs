@@ -1051,9 +1051,14 @@ fn project_chunks<'a, 'l, const ATTACH: bool>(
         let (sa, sb) = (t * f32x8::new(ka), t * f32x8::new(kb));
         let na = [a[0] + d[0] * sa, a[1] + d[1] * sa, a[2] + d[2] * sa].map(f32x8::to_array);
         let nb = [b[0] - d[0] * sb, b[1] - d[1] * sb, b[2] - d[2] * sb].map(f32x8::to_array);
+        // A pinned end (factor 0) is not written: many constraints of one
+        // colour may share a pin (tethers do), and rewriting it would chain
+        // every chunk's loads to the previous chunk's stores.
         for (lane, c) in c.iter().enumerate() {
-            x[c.a as usize] = Vec3::new(na[0][lane], na[1][lane], na[2][lane]);
-            if !ATTACH {
+            if ka[lane] != 0.0 {
+                x[c.a as usize] = Vec3::new(na[0][lane], na[1][lane], na[2][lane]);
+            }
+            if !ATTACH && kb[lane] != 0.0 {
                 x[c.b as usize] = Vec3::new(nb[0][lane], nb[1][lane], nb[2][lane]);
             }
         }
