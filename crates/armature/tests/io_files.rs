@@ -256,11 +256,11 @@ fn split_glb(glb: &[u8]) -> (Value, Vec<u8>) {
 /// Pack a JSON document and BIN chunk into a GLB (the inverse of `split_glb`).
 fn pack_glb(json: &Value, bin: &[u8]) -> Vec<u8> {
     let mut js = serde_json::to_vec(json).unwrap();
-    while js.len() % 4 != 0 {
+    while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
     let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + js.len() + 8 + bin.len();

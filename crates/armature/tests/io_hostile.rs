@@ -270,11 +270,11 @@ fn glb_headers_and_chunks_are_validated() {
 /// A GLB of `doc` and `bin` (padded).
 fn pack_glb(doc: &Value, bin: &[u8]) -> Vec<u8> {
     let mut js = serde_json::to_vec(doc).unwrap();
-    while js.len() % 4 != 0 {
+    while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
     let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = u32::try_from(28 + js.len() + bin.len()).unwrap();

@@ -94,7 +94,7 @@ fn random_case(rng: &mut SplitMix64, id: usize) -> Case {
     let clamped = id % 6 != 4;
     // Every other curve of degree >= 2 gets a knot of multiplicity p, with
     // enough control points to hold it.
-    let full_mult = (id / 5) % 2 == 0;
+    let full_mult = (id / 5).is_multiple_of(2);
     let min_count = if full_mult { 2 * degree + 1 } else { degree + 1 };
     let count = rng.usize_in(4.max(min_count), 14);
     let knots = random_knots(rng, degree, count, clamped, full_mult);

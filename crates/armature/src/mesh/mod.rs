@@ -305,7 +305,7 @@ impl Mesh {
                 value: self.tangents[index].to_array().to_vec(),
             });
         }
-        if self.topology == Topology::TriangleList && self.indices.len() % 3 != 0 {
+        if self.topology == Topology::TriangleList && !self.indices.len().is_multiple_of(3) {
             return Err(MeshError::IndexCount(self.indices.len()));
         }
         let restart_ok = self.topology != Topology::TriangleList;

@@ -176,7 +176,7 @@ impl Wind {
                 .into());
             }
         }
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(ParameterError::Count {
                 name: "indices",
                 expected: "a multiple of 3",

@@ -827,7 +827,7 @@ fn check(mesh: &Mesh) -> Result<(), MeshError> {
             value: mesh.positions[index].to_array().to_vec(),
         });
     }
-    if mesh.topology == Topology::TriangleList && mesh.indices.len() % 3 != 0 {
+    if mesh.topology == Topology::TriangleList && !mesh.indices.len().is_multiple_of(3) {
         return Err(MeshError::IndexCount(mesh.indices.len()));
     }
     let n = mesh.positions.len();
