@@ -94,14 +94,7 @@ impl Fabric {
             ("fabric.bias", self.bias),
             ("fabric.bend", self.bend),
         ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(ParameterError::Scalar {
-                    name,
-                    expected: "non-negative and finite",
-                    value: value.into(),
-                }
-                .into());
-            }
+            crate::validate::non_negative(name, value.into())?;
         }
         Ok(())
     }

@@ -9,7 +9,7 @@
 //! cursor, evaluated at every substep, and records what it applied.
 
 use super::solver::{ForceField, ForceState};
-use crate::error::{ParameterError, SimError};
+use crate::error::SimError;
 use glam::Vec3;
 
 /// Pulls particle `particle` toward `cursor` with a spring of stiffness `k`
@@ -55,14 +55,7 @@ impl DragHandle {
     ) -> Result<Self, SimError> {
         check_cursor(cursor)?;
         for (name, value) in [("stiffness", stiffness), ("max_force", max_force)] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(ParameterError::Scalar {
-                    name,
-                    expected: "non-negative and finite",
-                    value: value.into(),
-                }
-                .into());
-            }
+            crate::validate::non_negative(name, value.into())?;
         }
         Ok(Self {
             particle,

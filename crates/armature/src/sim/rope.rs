@@ -21,6 +21,7 @@ use crate::curve::{ArcLengthParam, NurbsCurve3};
 use crate::error::{ParameterError, SimError};
 use crate::limits::Limits;
 use crate::surface::Surface;
+use crate::validate::{non_negative, positive};
 use glam::Vec3;
 
 /// How to build a [`Rope`]. Build from [`RopeOptions::DEFAULT`] with the
@@ -113,17 +114,10 @@ impl Default for RopeOptions {
 }
 
 fn check_material(mass: f32, stretch: f32, bend: Option<f32>) -> Result<(), SimError> {
-    let scalar = |name, expected, value: f32| -> Result<(), SimError> {
-        Err(ParameterError::Scalar { name, expected, value: value.into() }.into())
-    };
-    if !(mass.is_finite() && mass > 0.0) {
-        return scalar("mass", "positive and finite", mass);
-    }
-    if !(stretch.is_finite() && stretch >= 0.0) {
-        return scalar("stretch", "non-negative and finite", stretch);
-    }
-    if let Some(b) = bend.filter(|b| !(b.is_finite() && *b >= 0.0)) {
-        return scalar("bend", "non-negative and finite", b);
+    positive("mass", mass.into())?;
+    non_negative("stretch", stretch.into())?;
+    if let Some(b) = bend {
+        non_negative("bend", b.into())?;
     }
     Ok(())
 }

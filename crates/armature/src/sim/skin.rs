@@ -13,7 +13,7 @@
 
 use super::cloth::{lattice, Cloth, ClothOptions, Fabric, Mass};
 use super::solver::{ForceField, Solver, SolverOptions, StepReport};
-use crate::error::{ParameterError, SimError};
+use crate::error::SimError;
 use crate::mesh::Mesh;
 use crate::surface::Surface;
 use glam::{Affine3A, DVec3, Vec3};
@@ -131,14 +131,7 @@ impl Skin {
         options: &SkinOptions,
     ) -> Result<Self, SimError> {
         let c = options.attach_compliance;
-        if !(c.is_finite() && c >= 0.0) {
-            return Err(ParameterError::Scalar {
-                name: "attach_compliance",
-                expected: "non-negative and finite",
-                value: c.into(),
-            }
-            .into());
-        }
+        crate::validate::non_negative("attach_compliance", c.into())?;
         let lattice = lattice(surface, options.nu, options.nv, &options.fabric, options.mass)?;
         let (us, vs) = (lattice.us.clone(), lattice.vs.clone());
         let rest_targets = lattice.positions.clone();

@@ -35,6 +35,7 @@ use super::particles::Particles;
 use super::self_collision::SelfCollision;
 use crate::error::{ParameterError, SimError};
 use crate::limits::Limits;
+use crate::validate::{non_negative, positive};
 use glam::Vec3;
 use wide::f32x8;
 
@@ -207,26 +208,10 @@ impl SolverOptions {
         if !(self.max_substep > 0.0 && self.max_substep <= MAX_TIME_STEP) {
             return scalar("max_substep", "positive and at most 0.25 s", self.max_substep);
         }
-        if !(self.damping.is_finite() && self.damping >= 0.0) {
-            return scalar("damping", "non-negative and finite", self.damping);
-        }
-        if !(self.constraint_damping.is_finite() && self.constraint_damping >= 0.0) {
-            return scalar(
-                "constraint_damping",
-                "non-negative and finite",
-                self.constraint_damping,
-            );
-        }
-        if !(self.max_speed.is_finite() && self.max_speed > 0.0) {
-            return scalar("max_speed", "positive and finite", self.max_speed);
-        }
-        if !(self.collision_thickness.is_finite() && self.collision_thickness >= 0.0) {
-            return scalar(
-                "collision_thickness",
-                "non-negative and finite",
-                self.collision_thickness,
-            );
-        }
+        non_negative("damping", self.damping.into())?;
+        non_negative("constraint_damping", self.constraint_damping.into())?;
+        positive("max_speed", self.max_speed.into())?;
+        non_negative("collision_thickness", self.collision_thickness.into())?;
         Ok(())
     }
 }
@@ -380,9 +365,9 @@ pub struct Solver {
     targets: Vec<Vec3>,
     packed: Vec<Packed>,
     /// The per-step factors of each packed constraint for the current
-    /// substep length `inv_den_h`.
-    inv_den: Vec<Factors>,
-    inv_den_h: f32,
+    /// substep length `factors_h` (0: not yet computed).
+    factors: Vec<Factors>,
+    factors_h: f32,
     /// Each packed constraint's multiplier in the last substep (N·s²).
     lambda: Vec<f32>,
     /// `1 / h²` of that substep; 0 before the first step.
@@ -418,8 +403,8 @@ impl Solver {
             constraints: constraints.list,
             targets: constraints.targets,
             packed: Vec::new(),
-            inv_den: Vec::new(),
-            inv_den_h: 0.0,
+            factors: Vec::new(),
+            factors_h: 0.0,
             lambda: Vec::new(),
             lambda_inv_h2: 0.0,
             colours: Vec::new(),
@@ -483,8 +468,8 @@ impl Solver {
                 }
             }
         }
-        self.inv_den.resize(self.packed.len(), Factors::default());
-        self.inv_den_h = 0.0;
+        self.factors.resize(self.packed.len(), Factors::default());
+        self.factors_h = 0.0;
         self.lambda.clear();
         self.lambda.resize(self.packed.len(), 0.0);
         self.lambda_inv_h2 = 0.0;
@@ -564,7 +549,7 @@ impl Solver {
     pub fn set_mass(&mut self, i: usize, mass: f32) -> Result<(), SimError> {
         let was_pinned = self.particles.is_pinned(i);
         self.particles.set_mass(i, mass)?;
-        self.inv_den_h = 0.0;
+        self.factors_h = 0.0;
         if was_pinned && !self.particles.is_pinned(i) {
             self.recolour = true;
         }
@@ -721,7 +706,7 @@ impl Solver {
             self.build_colours();
         }
         let h = dt / n as f32;
-        if self.inv_den_h != h {
+        if self.factors_h != h {
             self.set_denominators(h);
         }
         let mut moves = std::mem::take(&mut self.moves);
@@ -759,13 +744,13 @@ impl Solver {
         })
     }
 
-    /// `inv_den` for substeps of length `h`.
+    /// `factors` for substeps of length `h`.
     fn set_denominators(&mut self, h: f32) {
         let inv_h2 = 1.0 / (h * h);
         let w = &self.particles.inv_mass;
         for colour in &self.colours {
             let range = colour.start..colour.end;
-            for (c, f) in self.packed[range.clone()].iter().zip(&mut self.inv_den[range]) {
+            for (c, f) in self.packed[range.clone()].iter().zip(&mut self.factors[range]) {
                 let wa = w[c.a as usize];
                 let wb = if colour.attach { 0.0 } else { w[c.b as usize] };
                 let wsum = wa + wb;
@@ -773,7 +758,7 @@ impl Solver {
                 *f = Factors { inv, ka: inv * wa, kb: inv * wb };
             }
         }
-        self.inv_den_h = h;
+        self.factors_h = h;
     }
 
     /// One substep; returns the collider and self-collision contacts.
@@ -829,7 +814,7 @@ impl Solver {
             let range = colour.start..colour.end;
             let args = ProjectArgs {
                 packed: &self.packed[range.clone()],
-                factors: &self.inv_den[range.clone()],
+                factors: &self.factors[range.clone()],
                 lambda: &mut self.lambda[range.clone()],
                 x: &mut p.positions[..],
                 x0: &p.previous[..],

@@ -167,14 +167,7 @@ impl Wind {
         for (name, value) in
             [("air_density", options.air_density), ("drag", options.drag), ("lift", options.lift)]
         {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(ParameterError::Scalar {
-                    name,
-                    expected: "non-negative and finite",
-                    value: value.into(),
-                }
-                .into());
-            }
+            crate::validate::non_negative(name, value.into())?;
         }
         if !indices.len().is_multiple_of(3) {
             return Err(ParameterError::Count {
