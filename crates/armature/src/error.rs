@@ -700,3 +700,151 @@ pub enum SimError {
         what: String,
     },
 }
+
+/// What was wrong with a skeleton, pose, clip, skin, joint constraint or
+/// motion file given to [`crate::anim`]. Messages name the joint (by name
+/// where it has one), the track and key, the vertex, or the file's line.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum RigError {
+    /// An option or argument (a limit angle, a duration, a weight) is out
+    /// of its range.
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// The input asks for more than the [`crate::limits::Limits`] in force
+    /// allow (joints, keys).
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+    /// A skeleton without joints.
+    #[error("a skeleton needs at least one joint")]
+    NoJoints,
+    /// A joint's parent index is past the end of the joints.
+    #[error("joint {index} ({joint:?}) has parent {parent}, but there are {count} joints")]
+    ParentOutOfRange {
+        /// The joint's name.
+        joint: String,
+        /// The joint's index.
+        index: usize,
+        /// The parent index given.
+        parent: usize,
+        /// How many joints there are.
+        count: usize,
+    },
+    /// A joint names a parent that no joint has.
+    #[error("joint {joint:?} names the parent {parent:?}, which is not a joint")]
+    UnknownParent {
+        /// The joint's name.
+        joint: String,
+        /// The parent's name given.
+        parent: String,
+    },
+    /// A joint stored before its parent (the skeleton is stored parents
+    /// first; [`crate::anim::Skeleton::from_unordered`] sorts).
+    #[error("joint {index} ({joint:?}) comes before its parent {parent}: joints are stored parents first")]
+    ParentAfterChild {
+        /// The joint's name.
+        joint: String,
+        /// The joint's index.
+        index: usize,
+        /// The parent's index.
+        parent: usize,
+    },
+    /// The parent links run in a circle.
+    #[error("joint {joint:?} is its own ancestor: the parent links form a cycle")]
+    Cycle {
+        /// A joint on the cycle.
+        joint: String,
+    },
+    /// Two joints with the same name.
+    #[error("joints {first} and {second} are both named {name:?}")]
+    DuplicateName {
+        /// The name.
+        name: String,
+        /// The first joint with it.
+        first: usize,
+        /// The second.
+        second: usize,
+    },
+    /// A joint, track or attribute named where none of that name exists.
+    #[error("no joint named {name:?}")]
+    UnknownJoint {
+        /// The name given.
+        name: String,
+    },
+    /// A joint index past the end of the skeleton (or of a skin's joints).
+    #[error("{field} = {index} is out of range for {count} joints")]
+    JointIndex {
+        /// Where the index was found (`"tracks[3].joint"`, `"vertex 17"`).
+        field: String,
+        /// The index given.
+        index: usize,
+        /// How many joints there are.
+        count: usize,
+    },
+    /// A NaN or infinite number.
+    #[error("{field} must be finite, got {value:?}")]
+    NotFinite {
+        /// Where (`"joint \"knee\" rest rotation"`, `"track 2 key 5"`).
+        field: String,
+        /// The numbers given.
+        value: Vec<f32>,
+    },
+    /// A rotation quaternion whose length is not 1 (within 10⁻³).
+    #[error("{field} must be a unit quaternion, got {value:?} of length {length}")]
+    NotUnit {
+        /// Where.
+        field: String,
+        /// The quaternion given (x, y, z, w).
+        value: [f32; 4],
+        /// Its length.
+        length: f32,
+    },
+    /// A bone whose direction is needed has zero length (the joint sits on
+    /// its parent).
+    #[error("bone {joint:?} has zero length: its direction is undefined")]
+    ZeroLengthBone {
+        /// The child joint of the bone.
+        joint: String,
+    },
+    /// Key times that are not finite or not strictly increasing.
+    #[error("{track}: key times must be finite and strictly increasing, key {index} is {value} after {prev}")]
+    KeyTimes {
+        /// The track (`"clip \"walk\" joint \"hips\" rotation"`).
+        track: String,
+        /// The key.
+        index: usize,
+        /// Its time.
+        value: f32,
+        /// The time of the key before (NaN for the first key).
+        prev: f32,
+    },
+    /// An array whose length does not match what it goes with (values per
+    /// key, one pose entry per joint, one weight set per vertex).
+    #[error("{field} has {got} entries, expected {expected}")]
+    Count {
+        /// The array.
+        field: String,
+        /// Entries expected.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
+    /// A vertex whose skin weights sum to zero (or are negative).
+    #[error(
+        "vertex {vertex}: skin weights must be non-negative with a positive sum, got {weights:?}"
+    )]
+    Weights {
+        /// The vertex.
+        vertex: usize,
+        /// The weights given.
+        weights: Vec<f32>,
+    },
+    /// A motion-capture (BVH) or other text file that does not parse.
+    #[error("line {line}: {message}")]
+    Parse {
+        /// One-based line number.
+        line: usize,
+        /// What was expected and what was found.
+        message: String,
+    },
+}

@@ -80,6 +80,7 @@
 //! Runnable programs: `crates/armature/examples/` (`cargo run --release -p
 //! armature --example curve`, `lathe_inertia`, `sphere_glb`, `bvh_ray`).
 
+pub mod anim;
 pub mod collide;
 pub mod curve;
 #[cfg(feature = "serde")]
@@ -95,6 +96,8 @@ pub mod sim;
 pub mod surface;
 pub(crate) mod validate;
 
-pub use error::{AnimationError, CurveError, MeshError, ParameterError, SimError, SurfaceError};
+pub use error::{
+    AnimationError, CurveError, MeshError, ParameterError, RigError, SimError, SurfaceError,
+};
 pub use limits::{LimitError, Limits};
 pub use math::{ControlPoint, Vector};

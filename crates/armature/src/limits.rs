@@ -105,6 +105,14 @@ pub struct Limits {
     /// substep is longer than its cap (1/240 s by default), and refuses a
     /// step that would need more substeps than this.
     pub max_substeps: usize,
+    /// The most joints of one skeleton ([`crate::anim::Skeleton`]), and of
+    /// one skin; default 2¹⁶ = 65 536 (a film character has a few hundred).
+    pub max_joints: usize,
+    /// The most keyframes of one animation clip, summed over its tracks
+    /// ([`crate::anim::Clip`]), and the most frames of a motion-capture
+    /// file; default 2²⁴ = 16 777 216 (an hour of 60 joints at 60 Hz is
+    /// 13 M keys per channel kind).
+    pub max_keys: usize,
 }
 
 impl Limits {
@@ -126,6 +134,8 @@ impl Limits {
         max_particles: 1 << 20,
         max_constraints: 1 << 23,
         max_substeps: 1 << 10,
+        max_joints: 1 << 16,
+        max_keys: 1 << 24,
     };
 
     /// The limits in force on this thread: [`Limits::DEFAULT`] unless a
