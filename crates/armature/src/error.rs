@@ -839,6 +839,14 @@ pub enum RigError {
         /// The weights given.
         weights: Vec<f32>,
     },
+    /// A part of a body (a limb's lathe) could not be built or tessellated.
+    #[error("body part {part:?}: {message}")]
+    Geometry {
+        /// The joint the part belongs to.
+        part: String,
+        /// The surface or mesh error.
+        message: String,
+    },
     /// A motion-capture (BVH) or other text file that does not parse.
     #[error("line {line}: {message}")]
     Parse {

@@ -11,16 +11,36 @@
 //!   scaled by the key interval), looped or clamped, with a forward cursor;
 //!   root-motion extraction.
 //! * [`SkinWeights`] — any number of normalised influences per vertex.
+//! * [`blend_weighted`], [`apply_layers`] — weighted blends, override and
+//!   additive layers with per-joint masks; [`Animator`] plays clips and
+//!   crossfades between them.
+//! * [`Hinge`], [`BallSocket`] (asymmetric elliptical swing cone and a
+//!   twist range, by swing–twist decomposition), [`TwistChain`] (a twist
+//!   spread over n bones), [`JointLimit`]: each projects a rotation to the
+//!   nearest allowed one; the ragdoll and the IK solvers use them.
+//! * [`humanoid`] — a built-in 26-joint skeleton with its joint limits, a
+//!   body of lathes, and procedural walk, run, jump and fall-over clips.
 //!
 //! All of it is `f32` (glam), like the meshes it deforms.
 
+mod blend;
 mod clip;
+mod constraint;
+pub mod humanoid;
 mod skeleton;
 mod skin;
+
+pub use blend::{
+    apply_layers, blend_weighted, crossfade_weight, subtree_mask, Animator, Layer, LayerMode,
+    MIN_WEIGHT,
+};
+pub use constraint::{swing_twist, twist_angle, BallSocket, Hinge, JointLimit, TwistChain};
 
 pub use clip::{Clip, ClipCursor, Interpolation, JointTracks, RootMotion, Track, TrackValue, Wrap};
 pub use skeleton::{unit_rotation, Joint, Pose, Skeleton, Transform, UNIT_TOLERANCE};
 pub use skin::{Influence, SkinWeights};
 
+#[cfg(test)]
+mod motion_tests;
 #[cfg(test)]
 mod tests;
