@@ -225,6 +225,67 @@ pub fn subtree_mask(skeleton: &Skeleton, root: usize) -> Vec<f32> {
     mask
 }
 
+/// A phase-aligned blend of cyclic clips (a one-dimensional blend space:
+/// a jog from a walk and a run): the clips are stretched to a common
+/// period `Σ wᵢ Tᵢ / Σ wᵢ`, sampled at the same phase, blended with
+/// [`blend_weighted`] and baked into a clip of `keys + 1` keys (the last
+/// equal to the first phase), so feet strike together whatever the
+/// clips' lengths. The root's travel blends too: the result travels the
+/// weighted mean of the clips' displacements per cycle.
+///
+/// # Errors
+/// [`RigError::Count`] for no clips or `keys` outside `2..=4096`;
+/// [`RigError::Parameter`] for a negative weight, all weights zero, or a
+/// clip of zero duration; as [`Clip::from_poses`].
+pub fn blend_cycles(
+    name: &str,
+    skeleton: &Skeleton,
+    clips: &[(&Clip, f32)],
+    keys: usize,
+) -> Result<Clip, RigError> {
+    if clips.is_empty() {
+        return Err(RigError::Count {
+            field: format!("blend {name:?} clips"),
+            expected: 1,
+            got: 0,
+        });
+    }
+    if !(2..=4096).contains(&keys) {
+        return validate::count("blend keys", "in 2..=4096", keys);
+    }
+    let mut total = 0.0f32;
+    for (c, w) in clips {
+        if !(w.is_finite() && *w >= 0.0) {
+            return validate::scalar("blend weight", "non-negative and finite", f64::from(*w));
+        }
+        if c.duration() <= 0.0 {
+            return validate::scalar("blended clip duration", "positive", f64::from(c.duration()));
+        }
+        total += w;
+    }
+    if total <= MIN_WEIGHT {
+        return validate::scalar("sum of blend weights", "positive", f64::from(total));
+    }
+    let period = clips.iter().map(|(c, w)| c.duration() * w).sum::<f32>() / total;
+    let mut times = Vec::with_capacity(keys + 1);
+    let mut poses = Vec::with_capacity(keys + 1);
+    let mut sampled: Vec<Pose> = vec![Pose::rest(skeleton); clips.len()];
+    let mut cursors: Vec<ClipCursor> = vec![ClipCursor::default(); clips.len()];
+    for k in 0..=keys {
+        let phase = k as f32 / keys as f32;
+        for (i, (c, _)) in clips.iter().enumerate() {
+            c.sample_into(phase * c.duration(), Wrap::Clamp, &mut cursors[i], &mut sampled[i]);
+        }
+        let weighted: Vec<(&Pose, f32)> =
+            sampled.iter().zip(clips).map(|(p, (_, w))| (p, *w)).collect();
+        let mut out = Pose::rest(skeleton);
+        blend_weighted(skeleton, &weighted, None, &mut out)?;
+        times.push(phase * period);
+        poses.push(out);
+    }
+    Clip::from_poses(name, skeleton, &times, &poses)
+}
+
 /// The smooth crossfade weight of the incoming clip `elapsed` seconds into
 /// a fade of `duration`: `3s² − 2s³` of `s = elapsed / duration` clamped to
 /// `[0, 1]` (1 for a zero duration).

@@ -367,6 +367,88 @@ impl Clip {
         Ok(Self { name, duration, tracks })
     }
 
+    /// Bake poses into a clip: `poses[k]` at `times[k]`, `LINEAR` keys
+    /// (short-path slerp for rotations), a rotation track for every joint
+    /// and translation and scale tracks for the joints whose values vary
+    /// (or differ from the rest pose). The way to record a ragdoll, an IK
+    /// solve or a blend as a clip.
+    ///
+    /// # Errors
+    /// [`RigError::Count`] when `times` and `poses` differ in length or a
+    /// pose is for another skeleton; as [`Track::new`] for the times and
+    /// values.
+    pub fn from_poses(
+        name: impl Into<String>,
+        skeleton: &Skeleton,
+        times: &[f32],
+        poses: &[Pose],
+    ) -> Result<Self, RigError> {
+        let name = name.into();
+        if times.len() != poses.len() {
+            return Err(RigError::Count {
+                field: format!("clip {name:?} poses"),
+                expected: times.len(),
+                got: poses.len(),
+            });
+        }
+        Limits::check(
+            "max_keys",
+            "clip keys",
+            (times.len() as u64).saturating_mul(skeleton.len() as u64),
+            Limits::current().max_keys as u64,
+        )?;
+        for (k, p) in poses.iter().enumerate() {
+            if p.len() != skeleton.len()
+                || p.translations.len() != p.len()
+                || p.scales.len() != p.len()
+            {
+                return Err(RigError::Count {
+                    field: format!("clip {name:?} pose {k} joints"),
+                    expected: skeleton.len(),
+                    got: p.len(),
+                });
+            }
+        }
+        let rest = skeleton.rest();
+        let mut tracks = Vec::with_capacity(skeleton.len());
+        for j in 0..skeleton.len() {
+            let label = |what: &str| format!("clip {name:?} joint {:?} {what}", skeleton.name(j));
+            let mut rotations: Vec<Quat> = poses.iter().map(|p| p.rotations[j]).collect();
+            for k in 1..rotations.len() {
+                if rotations[k].dot(rotations[k - 1]) < 0.0 {
+                    rotations[k] = -rotations[k];
+                }
+            }
+            let mut jt = JointTracks::new(j);
+            jt.rotation = Some(Track::new(
+                &label("rotation"),
+                times.to_vec(),
+                rotations,
+                Interpolation::Linear,
+            )?);
+            let translations: Vec<Vec3> = poses.iter().map(|p| p.translations[j]).collect();
+            if translations.iter().any(|t| *t != rest[j].translation) {
+                jt.translation = Some(Track::new(
+                    &label("translation"),
+                    times.to_vec(),
+                    translations,
+                    Interpolation::Linear,
+                )?);
+            }
+            let scales: Vec<Vec3> = poses.iter().map(|p| p.scales[j]).collect();
+            if scales.iter().any(|s| *s != rest[j].scale) {
+                jt.scale = Some(Track::new(
+                    &label("scale"),
+                    times.to_vec(),
+                    scales,
+                    Interpolation::Linear,
+                )?);
+            }
+            tracks.push(jt);
+        }
+        Self::new(name, skeleton, tracks)
+    }
+
     /// The clip's length in seconds (its last key time).
     #[must_use]
     pub fn duration(&self) -> f32 {

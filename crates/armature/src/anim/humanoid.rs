@@ -595,27 +595,18 @@ pub fn fall_over(skeleton: &Skeleton, params: &FallParams) -> Result<Clip, RigEr
 }
 
 /// The body of the humanoid: one closed lathe per bone (a capsule-like
-/// profile of revolution along the bone, widest a third of the way along),
-/// the head an ellipsoid, every part tessellated by the one tessellator and
-/// bound rigidly to the joint that moves it. `segments` sets the lathes'
-/// resolution around (at least 6; 16 is smooth).
+/// profile of revolution along the bone, slightly bulging), the head an
+/// ellipsoid, every part tessellated by the one tessellator and bound
+/// rigidly to the joint that moves it ([`lathe_body`]). `segments` sets
+/// the lathes' resolution (at least 6; 16 is smooth).
 ///
 /// # Errors
-/// [`RigError::Parameter`] for `segments` outside `6..=256`;
-/// [`RigError::Count`] when `skeleton` is not the built-in humanoid;
-/// [`RigError::Geometry`] if a part cannot be built (the limits in force
-/// refuse its vertices).
+/// [`RigError::Count`] when `skeleton` is not the built-in humanoid; as
+/// [`lathe_body`].
 pub fn body(skeleton: &Skeleton, segments: usize) -> Result<(Mesh, SkinWeights), RigError> {
     check_humanoid(skeleton)?;
-    if !(6..=256).contains(&segments) {
-        return validate::count("body segments", "in 6..=256", segments);
-    }
-    let rest = skeleton.rest_matrices();
-    let pos = |j: usize| rest[j].w_axis.truncate();
-    let mut mesh = Mesh::default();
-    let mut owner: Vec<u32> = Vec::new();
     // (joint that moves the part, tip joint, radius at start, at end)
-    let parts: [(&str, &str, f32, f32); 21] = [
+    const PARTS: [(&str, &str, f32, f32); 21] = [
         ("hips", "spine", 0.15, 0.14),
         ("spine", "chest", 0.14, 0.15),
         ("chest", "neck", 0.17, 0.12),
@@ -638,42 +629,145 @@ pub fn body(skeleton: &Skeleton, segments: usize) -> Result<(Mesh, SkinWeights),
         ("foot_r", "toes_r", 0.045, 0.04),
         ("toes_r", "toes_end_r", 0.035, 0.025),
     ];
+    let parts: Vec<LimbPart> = PARTS
+        .iter()
+        .map(|&(joint, tip, r0, r1)| LimbPart {
+            joint: index(joint),
+            tip: index(tip),
+            radii: (r0, r1),
+            // The hips' part reaches down to the thighs.
+            extend: if joint == "hips" { 0.08 } else { 0.0 },
+        })
+        .collect();
+    lathe_body(skeleton, &parts, segments)
+}
+
+/// One limb of a [`lathe_body`]: a lathe from joint `joint` to joint `tip`
+/// in the rest pose, moved by `joint`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimbPart {
+    /// The joint that moves the part (its start).
+    pub joint: usize,
+    /// The joint the part reaches (its end).
+    pub tip: usize,
+    /// Radius at the start and at the end, metres.
+    pub radii: (f32, f32),
+    /// How far the part reaches back past its start, metres.
+    pub extend: f32,
+}
+
+/// A body of closed lathes, one per [`LimbPart`]: the profile runs from
+/// `0.6 r₀` behind the start to `0.6 r₁` past the end, closed on the axis
+/// at both ends, a cubic B-spline through a taper with a 12 % bulge; each
+/// part is tessellated (`segments` around, `max(segments, 8)` along) and
+/// its vertices bound rigidly to its joint. Returns the mesh (a triangle
+/// list) and its skin weights.
+///
+/// # Errors
+/// [`RigError::Parameter`] for `segments` outside `6..=256`, a radius that
+/// is not positive and finite or an `extend` that is negative;
+/// [`RigError::JointIndex`] for a part's joint out of range;
+/// [`RigError::ZeroLengthBone`] for a part whose ends coincide;
+/// [`RigError::Geometry`] if a part cannot be built or tessellated within
+/// the limits in force.
+pub fn lathe_body(
+    skeleton: &Skeleton,
+    parts: &[LimbPart],
+    segments: usize,
+) -> Result<(Mesh, SkinWeights), RigError> {
+    if !(6..=256).contains(&segments) {
+        return validate::count("body segments", "in 6..=256", segments);
+    }
+    let rest = skeleton.rest_matrices();
+    let mut mesh = Mesh::default();
+    let mut owner: Vec<u32> = Vec::new();
     let options = TessellationOptions::uniform(segments, segments.max(8));
-    for (joint, tip, r0, r1) in parts {
-        let (j, k) = (index(joint), index(tip));
-        let (a, b) = (pos(j), pos(k));
-        // The hips' part spans from the thighs' level to the spine.
-        let (a, len) = if joint == "hips" {
-            (a - Vec3::Y * 0.08, (b - a).length() + 0.08)
-        } else {
-            (a, (b - a).length())
+    for (k, part) in parts.iter().enumerate() {
+        for (field, j) in [("joint", part.joint), ("tip", part.tip)] {
+            if j >= skeleton.len() {
+                return Err(RigError::JointIndex {
+                    field: format!("parts[{k}].{field}"),
+                    index: j,
+                    count: skeleton.len(),
+                });
+            }
+        }
+        for r in [part.radii.0, part.radii.1] {
+            validate::positive("part radius", f64::from(r))?;
+        }
+        validate::non_negative("part extend", f64::from(part.extend))?;
+        let name = skeleton.name(part.joint);
+        let geometry = |e: &dyn std::fmt::Display| RigError::Geometry {
+            part: name.into(),
+            message: e.to_string(),
         };
-        let axis = (b - a).normalize();
-        let (r0, r1, l) = (f64::from(r0), f64::from(r1), f64::from(len));
-        let over0 = 0.6 * r0;
-        let over1 = 0.6 * r1;
+        let (a, b) = (rest[part.joint].w_axis.truncate(), rest[part.tip].w_axis.truncate());
+        let len = (b - a).length();
+        if !(len > 1e-6) {
+            return Err(RigError::ZeroLengthBone { joint: skeleton.name(part.tip).into() });
+        }
+        let axis = (b - a) / len;
+        let a = a - axis * part.extend;
+        let (r0, r1, l) =
+            (f64::from(part.radii.0), f64::from(part.radii.1), f64::from(len + part.extend));
         let radius = |x: f64| r0 + (r1 - r0) * (x / l).clamp(0.0, 1.0);
-        let mut pts = vec![DVec2::new(-over0, 0.0)];
+        let mut pts = vec![DVec2::new(-0.6 * r0, 0.0)];
         for i in 0..=8 {
             let x = l * f64::from(i) / 8.0;
             let bulge = 1.0 + 0.12 * (std::f64::consts::PI * (x / l)).sin();
             pts.push(DVec2::new(x, radius(x) * bulge));
         }
-        pts.push(DVec2::new(l + over1, 0.0));
-        let profile = Profile::spline(3, pts)
-            .map_err(|e| RigError::Geometry { part: joint.into(), message: e.to_string() })?;
+        pts.push(DVec2::new(l + 0.6 * r1, 0.0));
+        let profile = Profile::spline(3, pts).map_err(|e| geometry(&e))?;
         let lathe =
             Lathe::new(profile, LatheOptions::DEFAULT.with_axis(a.as_dvec3(), axis.as_dvec3()))
-                .map_err(|e| RigError::Geometry { part: joint.into(), message: e.to_string() })?;
-        let mut part = Mesh::default();
-        lathe
-            .tessellate(&options, &mut part)
-            .map_err(|e| RigError::Geometry { part: joint.into(), message: e.to_string() })?;
-        let part = part.to_triangle_list();
-        owner.extend(std::iter::repeat_n(j as u32, part.positions.len()));
-        mesh.append(&part)
-            .map_err(|e| RigError::Geometry { part: joint.into(), message: e.to_string() })?;
+                .map_err(|e| geometry(&e))?;
+        let mut piece = Mesh::default();
+        lathe.tessellate(&options, &mut piece).map_err(|e| geometry(&e))?;
+        let piece = piece.to_triangle_list();
+        let joint = u32::try_from(part.joint).unwrap_or(u32::MAX);
+        owner.extend(std::iter::repeat_n(joint, piece.positions.len()));
+        mesh.append(&piece).map_err(|e| geometry(&e))?;
     }
     let weights = SkinWeights::rigid(&owner, skeleton.len())?;
     Ok((mesh, weights))
+}
+
+/// A body for any skeleton: one [`lathe_body`] part per bone (from every
+/// joint to each child), radii a tenth of the bone's length at the start
+/// and a fifteenth at the end, at least `min_radius` — a stick figure for
+/// skeletons read from motion-capture files.
+///
+/// # Errors
+/// As [`lathe_body`] (bones of zero length are skipped, not refused);
+/// [`RigError::Count`] when the skeleton has no bone at all.
+pub fn bone_body(
+    skeleton: &Skeleton,
+    segments: usize,
+    min_radius: f32,
+) -> Result<(Mesh, SkinWeights), RigError> {
+    validate::positive("body min radius", f64::from(min_radius))?;
+    let rest = skeleton.rest_matrices();
+    let mut parts = Vec::new();
+    for c in 0..skeleton.len() {
+        let Some(j) = skeleton.parent(c) else { continue };
+        let len = (rest[c].w_axis - rest[j].w_axis).truncate().length();
+        if len <= 1e-6 {
+            continue;
+        }
+        parts.push(LimbPart {
+            joint: j,
+            tip: c,
+            radii: ((0.1 * len).max(min_radius), (len / 15.0).max(min_radius)),
+            extend: 0.0,
+        });
+    }
+    if parts.is_empty() {
+        return Err(RigError::Count {
+            field: "bones of non-zero length".into(),
+            expected: 1,
+            got: 0,
+        });
+    }
+    lathe_body(skeleton, &parts, segments)
 }

@@ -31,8 +31,8 @@ mod skeleton;
 mod skin;
 
 pub use blend::{
-    apply_layers, blend_weighted, crossfade_weight, subtree_mask, Animator, Layer, LayerMode,
-    MIN_WEIGHT,
+    apply_layers, blend_cycles, blend_weighted, crossfade_weight, subtree_mask, Animator, Layer,
+    LayerMode, MIN_WEIGHT,
 };
 pub use constraint::{swing_twist, twist_angle, BallSocket, Hinge, JointLimit, TwistChain};
 

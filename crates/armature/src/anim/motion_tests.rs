@@ -343,3 +343,67 @@ fn the_body_binds_every_vertex_and_moves_with_its_bones() {
     assert!(b.min.y > -0.05 && b.min.y < 0.05, "feet at the ground: {}", b.min.y);
     assert!(humanoid::body(&s, 2).is_err());
 }
+
+#[test]
+fn a_jog_blended_from_walk_and_run_is_phase_aligned() {
+    let s = humanoid::skeleton();
+    let walk = humanoid::walk(&s, &humanoid::Gait::default()).unwrap();
+    let run = humanoid::run(&s, &humanoid::Gait::run()).unwrap();
+    let jog = blend_cycles("jog", &s, &[(&walk, 1.0), (&run, 1.0)], 24).unwrap();
+    let period = 0.5 * (walk.duration() + run.duration());
+    assert!((jog.duration() - period).abs() < 1e-5);
+    // Halfway through the cycle both clips are at mid-phase: the jog's thigh
+    // is the blend of theirs there.
+    let thigh = s.find("thigh_l").unwrap();
+    let (w, r) = (
+        walk.sample(&s, 0.5 * walk.duration(), Wrap::Clamp),
+        run.sample(&s, 0.5 * run.duration(), Wrap::Clamp),
+    );
+    let j = jog.sample(&s, 0.5 * period, Wrap::Clamp);
+    let mut expect = Pose::default();
+    blend_weighted(&s, &[(&w, 1.0), (&r, 1.0)], None, &mut expect).unwrap();
+    assert!(angle(j.rotations[thigh], expect.rotations[thigh]) < 1e-4);
+    // The travel per cycle is the mean of the two.
+    let travel = jog.sample(&s, period, Wrap::Clamp).translations[0].z
+        - jog.sample(&s, 0.0, Wrap::Clamp).translations[0].z;
+    let want = 0.5 * (1.4 * 1.05 + 3.6 * 0.72);
+    assert!((travel - want).abs() < 1e-4, "{travel} vs {want}");
+    assert!(blend_cycles("x", &s, &[(&walk, 0.0)], 24).is_err());
+    assert!(blend_cycles("x", &s, &[], 24).is_err());
+}
+
+#[test]
+fn poses_bake_into_a_clip_that_replays_them() {
+    let s = humanoid::skeleton();
+    let mut rng = SplitMix64::new(21);
+    let poses: Vec<Pose> = (0..5).map(|_| random_pose(&s, &mut rng)).collect();
+    let times = [0.0, 0.1, 0.3, 0.35, 1.0];
+    let clip = Clip::from_poses("baked", &s, &times, &poses).unwrap();
+    for (t, p) in times.iter().zip(&poses) {
+        let q = clip.sample(&s, *t, Wrap::Clamp);
+        for j in 0..s.len() {
+            assert!(angle(q.rotations[j], p.rotations[j]) < 1e-5);
+            assert_eq!(q.translations[j], p.translations[j]);
+            assert_eq!(q.scales[j], p.scales[j]);
+        }
+    }
+    assert!(Clip::from_poses("bad", &s, &times[..2], &poses).is_err());
+}
+
+#[test]
+fn any_skeleton_gets_a_stick_body() {
+    let s = Skeleton::new(vec![
+        Joint::new("a", None, Vec3::ZERO),
+        Joint::new("b", Some(0), Vec3::new(0.0, 1.0, 0.0)),
+        Joint::new("c", Some(1), Vec3::new(0.5, 0.0, 0.0)),
+        Joint::new("d", Some(1), Vec3::ZERO),
+    ])
+    .unwrap();
+    let (mesh, weights) = humanoid::bone_body(&s, 8, 0.01).unwrap();
+    assert_eq!(weights.len(), mesh.positions.len());
+    let used: std::collections::BTreeSet<u32> =
+        (0..weights.len()).map(|v| weights.influences(v)[0].joint).collect();
+    assert_eq!(used.into_iter().collect::<Vec<_>>(), vec![0, 1]);
+    let lonely = Skeleton::new(vec![Joint::new("a", None, Vec3::ZERO)]).unwrap();
+    assert!(humanoid::bone_body(&lonely, 8, 0.01).is_err());
+}
