@@ -27,10 +27,12 @@
 //!
 //! Both steps reject every invalid input with an error, never a panic.
 
+pub mod anim;
 pub mod curve;
 pub mod sim;
 pub mod surface;
 
+pub use anim::{CharacterDescription, ClipDescription, Rig};
 pub use curve::{
     ArcDescription, BezierDescription, CatmullRomDescription, CircleDescription, Curve,
     CurveDescription, EllipseDescription, NurbsDescription, PointDescription,
@@ -43,7 +45,7 @@ pub use surface::{
     RuledDescription, SphereDescription, SurfaceDescription, TileArea, TorusDescription,
 };
 
-use crate::error::{CurveError, ParameterError, SimError, SurfaceError};
+use crate::error::{CurveError, ParameterError, RigError, SimError, SurfaceError};
 use crate::limits::LimitError;
 use std::fmt;
 use thiserror::Error;
@@ -132,6 +134,9 @@ pub enum DescErrorReason {
     /// A simulation builder rejected the data.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// A skeleton, clip or motion builder rejected the data.
+    #[error(transparent)]
+    Rig(#[from] RigError),
     /// A collider or other argument out of its range.
     #[error(transparent)]
     Parameter(#[from] ParameterError),
