@@ -210,6 +210,14 @@ pub(crate) enum CliError {
         /// Why.
         message: String,
     },
+    /// A character, clip, skin or motion-capture file was refused.
+    #[error("{}: {message}", path.display())]
+    Rig {
+        /// The description or motion file (`<defaults>` for the built-in character).
+        path: PathBuf,
+        /// The field, joint, key or line, and why.
+        message: String,
+    },
     /// A built-in gallery curve failed to build (a bug, not a user error).
     #[error("gallery figure {name}: {message}")]
     Gallery {
@@ -252,7 +260,8 @@ impl CliError {
             | CliError::Limit { .. }
             | CliError::WouldReplace { .. }
             | CliError::SimFile { .. }
-            | CliError::Sim { .. } => 2,
+            | CliError::Sim { .. }
+            | CliError::Rig { .. } => 2,
             CliError::Write { .. } | CliError::Gallery { .. } => 1,
         }
     }

@@ -24,6 +24,7 @@
 //! own folder only. Outputs are written to a temporary file renamed over
 //! the name, so a symbolic link at an output name is replaced, not followed.
 
+mod anim_cmd;
 mod error;
 mod eval;
 mod export;
@@ -157,6 +158,20 @@ enum Command {
     /// most max_morph_frames (4096), particles × substeps per frame ×
     /// frames at most 2^30. A bad file exits with code 2 naming the field.
     Sim(sim_cmd::SimArgs),
+    /// Build a skinned character and its clips, and export them.
+    ///
+    /// Without CHARACTER or --bvh: the built-in humanoid (26 joints, a body
+    /// of lathes bound to them) with walk, run, jump, fall-over and a jog
+    /// blended from the walk and the run. CHARACTER (`.json` or `.toml`)
+    /// describes the body's resolution and the clips (the format is
+    /// documented in the library's `armature::desc::anim`); --bvh imports a
+    /// BVH motion-capture file instead (its skeleton, a stick body along
+    /// its bones, its motion). A `.glb` or `.gltf` OUT holds the skinned
+    /// mesh, its joints, inverse bind matrices and one animation per clip
+    /// (three.js and Blender play them); `.obj` and `.stl` get the rest
+    /// pose. --png draws a film strip of a clip, --bvh-out writes it as
+    /// BVH. A bad file exits with code 2 naming the field, joint or line.
+    Anim(anim_cmd::AnimArgs),
     /// Write the gallery: an SVG plot and JSON description of every curve
     /// technique, a `.glb`, PNG picture and scene file of every surface
     /// technique, the simulations of examples/sim (an animated `.glb`, a PNG
@@ -184,6 +199,7 @@ fn main() -> ExitCode {
             mesh_cmd::run_info(&scene, resolution, lod as usize, json)
         }
         Command::Sim(args) => sim_cmd::run(&args),
+        Command::Anim(args) => anim_cmd::run(&args),
         Command::Gallery { out } => gallery::run(&out),
     };
     match result {
