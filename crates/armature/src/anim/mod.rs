@@ -10,17 +10,32 @@
 //!   `LINEAR` with short-path slerp, `CUBICSPLINE` Hermite with tangents
 //!   scaled by the key interval), looped or clamped, with a forward cursor;
 //!   root-motion extraction.
-//! * [`SkinWeights`] — any number of normalised influences per vertex.
+//! * [`SkinWeights`] — any number of normalised influences per vertex;
+//!   [`auto_weights`] computes them from bone segments (distance-based,
+//!   `1 / dᵏ`, with Jacobi smoothing across the welded surface).
+//! * Skinning: [`skinning_palette`] (`model · inverse bind`), linear blend
+//!   skinning [`skin_lbs`] (normals by the blended matrix's cofactor, i.e.
+//!   inverse transpose) and dual-quaternion skinning [`skin_dqs`] (Kavan,
+//!   Collins, Žára and O'Sullivan 2008, with their two-phase handling of
+//!   scale), any number of influences.
+//! * [`parse_bvh`] / [`write_bvh`] — Biovision Hierarchy motion capture to
+//!   and from a skeleton and a clip.
 //!
 //! All of it is `f32` (glam), like the meshes it deforms.
 
 mod clip;
+mod dqs;
 mod skeleton;
 mod skin;
 
 pub use clip::{Clip, ClipCursor, Interpolation, JointTracks, RootMotion, Track, TrackValue, Wrap};
+pub use dqs::{skin_dqs, DualQuat};
 pub use skeleton::{unit_rotation, Joint, Pose, Skeleton, Transform, UNIT_TOLERANCE};
-pub use skin::{Influence, SkinWeights};
+pub use skin::{
+    auto_weights, skin_lbs, skinning_palette, AutoWeightOptions, Influence, SkinWeights,
+};
 
+#[cfg(test)]
+mod skin_tests;
 #[cfg(test)]
 mod tests;
