@@ -103,11 +103,22 @@ fn decompose(p: &Mat4) -> (JointDq, bool) {
     )
 }
 
-/// Dual-quaternion skinning of positions and normals (and tangents when
-/// the mesh has them), any number of influences per vertex; see the
-/// [module docs](self) for the blend and the handling of scale. Same
-/// inputs, output and buffer reuse as [`super::skin_lbs`]; normals come
-/// out unit length.
+/// Dual-quaternion skinning (Kavan, Collins, Žára and O'Sullivan 2008) of
+/// positions and normals (and tangents when the mesh has them), any number
+/// of influences per vertex. Same inputs, output and buffer reuse as
+/// [`super::skin_lbs`]; normals come out unit length.
+///
+/// Each vertex blends its joints' unit dual quaternions, each flipped to
+/// the hemisphere of the first (largest) influence's real part
+/// (antipodality), divides by the real part's length and applies the
+/// result to the position (and its rotation to the normal).
+///
+/// Scale: each palette matrix is split as `P = T · R · S`, `R` a rotation
+/// and `S = Rᵀ · P₃ₓ₃` the rest (scale and shear, exactly). When a joint
+/// used has `S ≠ I`, the vertex is first carried by the blended `Σ wᵢ Sᵢ`
+/// (its normal by that matrix's cofactor), then by the blended dual
+/// quaternion: the two-phase "DQS with scale" of Kavan et al. 2008. With
+/// one influence this is `P` exactly.
 ///
 /// The per-joint dual quaternions are computed once per call (one small
 /// allocation of `palette.len()` entries); the per-vertex loop allocates

@@ -23,11 +23,13 @@
 //!
 //! All of it is `f32` (glam), like the meshes it deforms.
 
+mod bvh;
 mod clip;
 mod dqs;
 mod skeleton;
 mod skin;
 
+pub use bvh::{euler_zxy_degrees, parse_bvh, write_bvh, Bvh, BvhChannel};
 pub use clip::{Clip, ClipCursor, Interpolation, JointTracks, RootMotion, Track, TrackValue, Wrap};
 pub use dqs::{skin_dqs, DualQuat};
 pub use skeleton::{unit_rotation, Joint, Pose, Skeleton, Transform, UNIT_TOLERANCE};
@@ -35,6 +37,8 @@ pub use skin::{
     auto_weights, skin_lbs, skinning_palette, AutoWeightOptions, Influence, SkinWeights,
 };
 
+#[cfg(test)]
+mod bvh_tests;
 #[cfg(test)]
 mod skin_tests;
 #[cfg(test)]
