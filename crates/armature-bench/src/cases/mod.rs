@@ -5,6 +5,7 @@
 
 use crate::harness::{BenchError, Case, Config};
 
+pub mod anim;
 pub mod collide;
 pub mod curve;
 pub mod sim;
@@ -27,6 +28,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "collide", build: collide::cases },
     Area { name: "tess", build: tess::cases },
     Area { name: "sim", build: sim::cases },
+    Area { name: "anim", build: anim::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.
