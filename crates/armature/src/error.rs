@@ -499,6 +499,12 @@ pub enum MeshError {
     /// naming the node).
     #[error(transparent)]
     Animation(#[from] AnimationError),
+    /// A skin or skeletal animation of a scene to export, or one read from a
+    /// glTF file, is invalid: a skeleton, a clip's keys (a non-unit
+    /// rotation, naming the animation, channel and key), skin weights or a
+    /// joint index ([`crate::io::SkinBinding`], [`crate::io::read_gltf_skinned`]).
+    #[error(transparent)]
+    Rig(#[from] RigError),
 }
 
 /// What was wrong with an animation given to the exporter

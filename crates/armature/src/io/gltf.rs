@@ -22,11 +22,11 @@ const GLB_MAGIC: u32 = 0x4654_6C67; // "glTF"
 const CHUNK_JSON: u32 = 0x4E4F_534A; // "JSON"
 const CHUNK_BIN: u32 = 0x004E_4942; // "BIN\0"
 
-fn parse(what: impl Into<String>) -> MeshError {
+pub(super) fn parse(what: impl Into<String>) -> MeshError {
     MeshError::Parse { format: FORMAT, what: what.into() }
 }
 
-fn unsupported(what: impl Into<String>) -> MeshError {
+pub(super) fn unsupported(what: impl Into<String>) -> MeshError {
     MeshError::Unsupported { format: FORMAT, what: what.into() }
 }
 
@@ -39,7 +39,7 @@ struct Built {
 }
 
 /// Append `bytes` as a new buffer view, 4-byte aligned.
-fn push_view(
+pub(super) fn push_view(
     root: &mut json::Root,
     bin: &mut Vec<u8>,
     bytes: &[u8],
@@ -62,7 +62,7 @@ fn push_view(
     })
 }
 
-fn accessor(
+pub(super) fn accessor(
     view: json::Index<json::buffer::View>,
     count: usize,
     component: json::accessor::ComponentType,
@@ -89,7 +89,7 @@ fn accessor(
     }
 }
 
-fn f32_bytes<const N: usize>(items: impl Iterator<Item = [f32; N]>) -> Vec<u8> {
+pub(super) fn f32_bytes<const N: usize>(items: impl Iterator<Item = [f32; N]>) -> Vec<u8> {
     items.flat_map(|a| a.into_iter().flat_map(f32::to_le_bytes)).collect()
 }
 
@@ -171,6 +171,13 @@ fn build(scene: &Scene) -> Result<Built, MeshError> {
         }
         let (s, r, t) = trs(k, &node.name, &node.transform)?;
         let list = node.mesh.to_triangle_list();
+        let skin = node.skin.as_ref();
+        // The skeleton's joints, before the mesh node that binds them.
+        let joints = skin.map(|skin| {
+            let (roots, joints) = super::skin::push_joints(&mut root, skin);
+            scene_nodes.extend(roots.iter().copied());
+            (roots, joints)
+        });
         // One frame is the still mesh; without triangles there is no mesh to animate.
         let anim = node
             .morph_animation
@@ -179,7 +186,14 @@ fn build(scene: &Scene) -> Result<Built, MeshError> {
         let mesh_index = if list.indices.is_empty() {
             None
         } else {
-            Some(push_mesh(&mut root, &mut bin, node, &list, anim))
+            Some(push_mesh(&mut root, &mut bin, node, &list, anim, skin))
+        };
+        let skin_index = match (skin, joints) {
+            (Some(skin), Some((roots, joints))) if mesh_index.is_some() => {
+                super::skin::push_clips(&mut root, &mut bin, skin, &joints)?;
+                Some(super::skin::push_skin(&mut root, &mut bin, skin, &roots, joints))
+            }
+            _ => None,
         };
         let name = |s: &str| (!s.is_empty()).then(|| s.to_owned());
         let node_index = root.push(json::Node {
@@ -188,6 +202,7 @@ fn build(scene: &Scene) -> Result<Built, MeshError> {
             translation: (t != Vec3::ZERO).then(|| t.to_array()),
             rotation: (r != Quat::IDENTITY).then(|| json::scene::UnitQuaternion(r.to_array())),
             scale: (s != Vec3::ONE).then(|| s.to_array()),
+            skin: skin_index,
             ..Default::default()
         });
         if let Some(anim) = anim {
@@ -222,6 +237,7 @@ fn push_mesh(
     node: &super::Node,
     list: &Mesh,
     anim: Option<&MorphAnimation>,
+    skin: Option<&super::SkinBinding>,
 ) -> json::Index<json::Mesh> {
     use json::accessor::{ComponentType, Type};
     use json::buffer::Target::{ArrayBuffer, ElementArrayBuffer};
@@ -258,6 +274,11 @@ fn push_mesh(
         );
         let a = root.push(accessor(view, n, ComponentType::F32, Type::Vec2, None));
         attributes.insert(Valid(Semantic::TexCoords(0)), a);
+    }
+    if let Some(skin) = skin {
+        attributes.extend(
+            super::skin::push_attributes(root, bin, skin).map(|(semantic, a)| (Valid(semantic), a)),
+        );
     }
     // u16 when every index fits below 65535 (the u16 restart value glTF forbids).
     // Every index is below n (the mesh is validated), so the u16 conversion never saturates.
@@ -735,12 +756,14 @@ pub fn read_gltf_animated(
     read_document(bytes, base, true)
 }
 
-/// [`read_gltf_animated`], with the animations read only when `animated`.
-fn read_document(
+/// Parse and check a `.glb` or `.gltf` file and read its buffers (GLB BIN
+/// chunk, data URIs, files in `base`), then answer `f` of the document and
+/// the buffers' bytes.
+pub(super) fn with_document<R>(
     bytes: &[u8],
     base: Option<&Path>,
-    animated: bool,
-) -> Result<Vec<(Mesh, Option<MorphAnimation>)>, MeshError> {
+    f: impl FnOnce(&::gltf::Document, &[&[u8]]) -> Result<R, MeshError>,
+) -> Result<R, MeshError> {
     let (json_bytes, blob) =
         if bytes.starts_with(b"glTF") { split_glb(bytes)? } else { (bytes, None) };
     // serde_json's recursion limit (128) stays on: deep JSON is an error.
@@ -775,6 +798,24 @@ fn read_document(
             Source::Owned(k) => files.data[k].as_slice(),
         })
         .collect();
+    f(doc, &buffers)
+}
+
+/// [`read_gltf_animated`], with the animations read only when `animated`.
+fn read_document(
+    bytes: &[u8],
+    base: Option<&Path>,
+    animated: bool,
+) -> Result<Vec<(Mesh, Option<MorphAnimation>)>, MeshError> {
+    with_document(bytes, base, |doc, buffers| read_instances(doc, buffers, animated))
+}
+
+/// The meshes (and, when `animated`, morph animations) of a parsed document.
+fn read_instances(
+    doc: &::gltf::Document,
+    buffers: &[&[u8]],
+    animated: bool,
+) -> Result<Vec<(Mesh, Option<MorphAnimation>)>, MeshError> {
     let scene = doc.default_scene().or_else(|| doc.scenes().next());
     // First the instances (mesh, world transform) and what decoding them all
     // would allocate, checked against the limits before anything is decoded.
@@ -857,10 +898,10 @@ fn read_document(
     for (node, mesh, world) in &instances {
         for prim in mesh.primitives() {
             let Some(topology) = topology_of(prim.mode()) else { continue };
-            let mut m = read_primitive(mesh, &prim, topology, &buffers)?;
+            let mut m = read_primitive(mesh, &prim, topology, buffers)?;
             let mut anim = match channel_of(*node) {
                 Some(channel) => {
-                    let a = read_morph(mesh, &prim, &m, channel, &buffers, &mut decoded)?;
+                    let a = read_morph(mesh, &prim, &m, channel, buffers, &mut decoded)?;
                     // The mesh is frame 0 (the base itself where frame 0's weights are zero).
                     m.positions.clone_from(&a.positions[0]);
                     if let Some(normals) = a.normals.first() {
@@ -1213,7 +1254,7 @@ impl<'p> BufferFiles<'p> {
     }
 }
 
-fn topology_of(mode: ::gltf::mesh::Mode) -> Option<Topology> {
+pub(super) fn topology_of(mode: ::gltf::mesh::Mode) -> Option<Topology> {
     use ::gltf::mesh::Mode;
     match mode {
         Mode::Triangles => Some(Topology::TriangleList),
@@ -1227,7 +1268,7 @@ fn topology_of(mode: ::gltf::mesh::Mode) -> Option<Topology> {
 /// normal, 8 per texture coordinate, 4 per index — three times as many
 /// indices for strips and fans, which a mirroring transform turns into
 /// triangle lists. Counted from the accessors, before anything is read.
-fn primitive_bytes(prim: &::gltf::Primitive<'_>, topology: Topology) -> u64 {
+pub(super) fn primitive_bytes(prim: &::gltf::Primitive<'_>, topology: Topology) -> u64 {
     use ::gltf::Semantic;
     let count = |s: Semantic| prim.get(&s).map_or(0, |a| a.count());
     let vertices = count(Semantic::Positions);
@@ -1242,7 +1283,7 @@ fn primitive_bytes(prim: &::gltf::Primitive<'_>, topology: Topology) -> u64 {
 /// The bytes an accessor reads: `(data, stride)` where element `k` starts at
 /// `k * stride`, every element bounds-checked; `None` for an accessor without
 /// a buffer view (all zeros).
-fn accessor_bytes<'b>(
+pub(super) fn accessor_bytes<'b>(
     acc: &::gltf::Accessor<'_>,
     buffers: &[&'b [u8]],
     role: &str,
@@ -1296,7 +1337,7 @@ fn accessor_bytes<'b>(
 
 /// Read a float attribute of `N` components (f32, or normalized integers
 /// where `allow_normalized`).
-fn read_floats<const N: usize>(
+pub(super) fn read_floats<const N: usize>(
     acc: &::gltf::Accessor<'_>,
     buffers: &[&[u8]],
     role: &str,
@@ -1376,7 +1417,7 @@ fn read_indices(acc: &::gltf::Accessor<'_>, buffers: &[&[u8]]) -> Result<Vec<u32
         .collect())
 }
 
-fn read_primitive(
+pub(super) fn read_primitive(
     mesh: &::gltf::Mesh<'_>,
     prim: &::gltf::Primitive<'_>,
     topology: Topology,

@@ -81,6 +81,7 @@ use std::path::Path;
 mod gltf;
 mod morph;
 mod obj;
+mod skin;
 mod stl;
 
 pub use self::gltf::{
@@ -88,6 +89,7 @@ pub use self::gltf::{
 };
 pub use morph::MorphAnimation;
 pub use obj::{read_obj, write_obj};
+pub use skin::{read_gltf_skinned, SkinBinding, SkinnedMesh};
 pub use stl::{read_stl, write_stl_ascii, write_stl_binary};
 
 /// A basic metallic-roughness material (glTF's core PBR model).
@@ -133,6 +135,11 @@ pub struct Node {
     /// The mesh's vertices baked over time (frame 0 is [`mesh`](Self::mesh)),
     /// written to glTF as morph targets; `None` for a still mesh.
     pub morph_animation: Option<MorphAnimation>,
+    /// The skeleton that deforms the mesh, with its weights, inverse bind
+    /// matrices and clips (glTF 2.0 §3.7.3 "Skins"); `None` for a mesh
+    /// without a skin. A skinned node's transform must be the identity (glTF
+    /// ignores it) and it cannot have a morph animation too.
+    pub skin: Option<SkinBinding>,
 }
 
 impl Node {
@@ -145,6 +152,7 @@ impl Node {
             transform: Mat4::IDENTITY,
             material: Material::default(),
             morph_animation: None,
+            skin: None,
         }
     }
 
@@ -167,6 +175,16 @@ impl Node {
     #[must_use]
     pub fn with_morph_animation(mut self, animation: MorphAnimation) -> Self {
         self.morph_animation = Some(animation);
+        self
+    }
+
+    /// Bind the mesh to a skeleton: `skin`'s weights must be one set per
+    /// vertex of the node's mesh (checked when the scene is written,
+    /// [`SkinBinding::validate`]). The glTF writers write the skeleton's
+    /// joints, the skin and its clips (see [`SkinBinding`]).
+    #[must_use]
+    pub fn with_skin(mut self, skin: SkinBinding) -> Self {
+        self.skin = Some(skin);
         self
     }
 
@@ -228,6 +246,24 @@ impl Scene {
             }
             if let Some(anim) = &node.morph_animation {
                 anim.validate(&node.mesh).map_err(bad)?;
+            }
+            if let Some(skin) = &node.skin {
+                if node.morph_animation.is_some() {
+                    return Err(bad(MeshError::Unsupported {
+                        format: "scene",
+                        what: "a node with both a skin and a morph animation".into(),
+                    }));
+                }
+                if node.transform != Mat4::IDENTITY {
+                    return Err(bad(ParameterError::Vector {
+                        name: "transform",
+                        expected: "the identity for a skinned node (glTF ignores its transform; \
+                                   move the skeleton's roots instead)",
+                        value: node.transform.to_cols_array().map(f64::from).to_vec(),
+                    }
+                    .into()));
+                }
+                skin.validate(node.mesh.positions.len()).map_err(bad)?;
             }
         }
         Ok(())
