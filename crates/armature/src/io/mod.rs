@@ -631,3 +631,26 @@ pub fn load_animated(
         _ => Ok(load(path)?.into_iter().map(|m| (m, None)).collect()),
     }
 }
+
+/// Read the skinned meshes of the `.glb` or `.gltf` file at `path` with
+/// [`read_gltf_skinned`] (its external buffers from its folder only); other
+/// formats have no skins: [`MeshError::Unsupported`].
+///
+/// # Errors
+/// As [`load`] and [`read_gltf_skinned`].
+pub fn load_skinned(path: impl AsRef<Path>) -> Result<Vec<SkinnedMesh>, MeshError> {
+    let path = path.as_ref();
+    match extension(path)?.as_str() {
+        "glb" | "gltf" => {
+            let folder = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            read_gltf_skinned(&read_file(path)?, Some(folder))
+        }
+        ext => Err(MeshError::Unsupported {
+            format: "file",
+            what: format!("{}: .{ext} files have no skins (only glTF has)", path.display()),
+        }),
+    }
+}
