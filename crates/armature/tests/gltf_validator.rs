@@ -1,13 +1,15 @@
 //! Every kind of glTF file `armature::io` writes passes the Khronos glTF
 //! validator (npm `gltf-validator`, run by `tests/gltf/validate.mjs`) with no
-//! errors and no warnings, morph-target animations included. Never
+//! errors and no warnings, morph-target animations and skins with
+//! skeletal clips (`STEP`, `LINEAR`, `CUBICSPLINE`) included. Never
 //! skipped: without Node.js or the package it fails with the install command.
 
 #![cfg(feature = "io")]
 
 mod morph_grid;
 
-use armature::io::{self, Material, Node, Scene};
+use armature::anim::{Clip, Interpolation, Joint, JointTracks, Skeleton, SkinWeights, Track};
+use armature::io::{self, Material, Node, Scene, SkinBinding};
 use armature::mesh::{tessellate, Mesh, StripForm, TessellationOptions, Topology};
 use glam::{DVec3, Mat4, Quat, Vec3};
 use std::path::{Path, PathBuf};
@@ -23,6 +25,11 @@ fn mesh_of(surface: &dyn armature::surface::Surface, options: TessellationOption
     let mut m = Mesh::new();
     tessellate(surface, &options, &mut m).unwrap();
     m
+}
+
+fn open_sphere_for_skins() -> Mesh {
+    let sphere = armature::surface::sphere(DVec3::ZERO, DVec3::Z, 1.0).unwrap();
+    mesh_of(&sphere, TessellationOptions::uniform(8, 4))
 }
 
 fn scenes() -> Vec<(&'static str, Scene)> {
@@ -93,7 +100,99 @@ fn scenes() -> Vec<(&'static str, Scene)> {
         ("multi", multi),
         ("morph ripple", animated),
         ("morph shared", shared),
+        ("skinned", Scene::new().with_node(skinned("arm", 6))),
+        (
+            "skinned many",
+            Scene::new()
+                .with_node(skinned("tail", 300))
+                .with_node(skinned("arm", 5))
+                .with_node(Node::new("still", open_sphere_for_skins())),
+        ),
     ]
+}
+
+/// A skinned strip on a bent chain of `joints` joints (`UNSIGNED_SHORT`
+/// joint indices from 256), up to five influences per vertex (written as
+/// the top four), and a clip with a track of each interpolation.
+fn skinned(name: &str, joints: usize) -> Node {
+    let chain: Vec<Joint> = (0..joints)
+        .map(|k| {
+            Joint::new(format!("bone {k}"), k.checked_sub(1), Vec3::new(0.0, 0.3, 0.02))
+                .with_rotation(Quat::from_rotation_z(0.1 + 0.01 * k as f32))
+        })
+        .collect();
+    let skeleton = Skeleton::new(chain).unwrap();
+    let rest = skeleton.rest_matrices();
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    let rows = 12u32;
+    for i in 0..rows {
+        let c = rest[(i as usize * joints) / rows as usize].w_axis.truncate();
+        positions.extend([c - Vec3::X * 0.2, c + Vec3::X * 0.2]);
+        if i + 1 < rows {
+            let a = 2 * i;
+            indices.extend([a, a + 1, a + 2, a + 1, a + 3, a + 2]);
+        }
+    }
+    let lists: Vec<Vec<(u32, f32)>> = positions
+        .iter()
+        .enumerate()
+        .map(|(v, p)| {
+            let mut w: Vec<(u32, f32)> = rest
+                .iter()
+                .enumerate()
+                .map(|(j, m)| (j as u32, 1.0 / (0.01 + m.w_axis.truncate().distance_squared(*p))))
+                .collect();
+            w.sort_by(|a, b| b.1.total_cmp(&a.1));
+            w.truncate(1 + v % 5);
+            w
+        })
+        .collect();
+    let weights = SkinWeights::new(&lists, joints).unwrap();
+    let mesh = Mesh { positions, indices, ..Mesh::default() };
+    let mut root = JointTracks::new(0);
+    root.translation = Some(
+        Track::new(
+            "root",
+            vec![0.0, 0.5, 1.0],
+            vec![Vec3::ZERO, Vec3::new(0.1, 0.2, 0.0), Vec3::ZERO],
+            Interpolation::Linear,
+        )
+        .unwrap(),
+    );
+    let mut second = JointTracks::new(1);
+    let t = Quat::from_xyzw(0.0, 0.0, 0.2, 0.1);
+    second.rotation = Some(
+        Track::new(
+            "second",
+            vec![0.0, 0.4, 1.0],
+            vec![
+                t,
+                Quat::from_rotation_z(0.11),
+                t,
+                -t,
+                Quat::from_rotation_z(0.8),
+                t,
+                t,
+                Quat::from_rotation_x(-0.5),
+                -t,
+            ],
+            Interpolation::CubicSpline,
+        )
+        .unwrap(),
+    );
+    second.scale = Some(
+        Track::new(
+            "second scale",
+            vec![0.2, 0.7],
+            vec![Vec3::ONE, Vec3::new(1.2, 0.8, 1.0)],
+            Interpolation::Step,
+        )
+        .unwrap(),
+    );
+    let clip = Clip::new(format!("{name} bend"), &skeleton, vec![root, second]).unwrap();
+    let skin = SkinBinding::new(skeleton, weights).unwrap().with_clip(clip).unwrap();
+    Node::new(name, mesh).with_skin(skin)
 }
 
 #[test]
