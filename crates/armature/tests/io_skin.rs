@@ -627,3 +627,43 @@ fn invalid_skinned_nodes_are_refused_by_the_writer() {
     let e = SkinBinding::new(small, weights).unwrap().with_clip(long).unwrap_err();
     assert!(matches!(e, RigError::JointIndex { index: 5, .. }), "{e:?}");
 }
+
+#[test]
+fn nodes_above_and_between_joints_are_checked() {
+    let plain = crafted([[0; 4], [1, 0, 0, 0], [2, 0, 0, 0]], [ONE; 3], TURN);
+    let patched = |edit: &dyn Fn(&mut Value)| {
+        let mut v: Value = serde_json::from_slice(&plain).unwrap();
+        edit(&mut v);
+        io::read_gltf_skinned(&serde_json::to_vec(&v).unwrap(), None)
+    };
+    // An identity node above the skeleton root changes nothing.
+    let back = patched(&|v| {
+        v["nodes"].as_array_mut().unwrap().push(json!({"name": "Armature", "children": [2]}));
+        v["scenes"][0]["nodes"] = json!([4, 3]);
+    })
+    .unwrap();
+    assert_eq!(back[0].skin.skeleton.names(), ["root", "arm", "hand"]);
+    // A moving one cannot be folded into the joints' transforms.
+    let e = patched(&|v| {
+        v["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"name": "Armature", "children": [2], "translation": [0.0, 1.0, 0.0]}));
+        v["scenes"][0]["nodes"] = json!([4, 3]);
+    })
+    .unwrap_err();
+    assert!(
+        matches!(e, MeshError::Unsupported { ref what, .. } if what.contains("moved by its ancestor node 4")),
+        "{e}"
+    );
+    // Nor a node between two joints.
+    let e = patched(&|v| {
+        v["nodes"].as_array_mut().unwrap().push(json!({"name": "between", "children": [0]}));
+        v["nodes"][1]["children"] = json!([4]);
+    })
+    .unwrap_err();
+    assert!(
+        matches!(e, MeshError::Unsupported { ref what, .. } if what.contains("node 4, which is not a joint")),
+        "{e}"
+    );
+}

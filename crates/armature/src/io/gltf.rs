@@ -597,7 +597,7 @@ pub fn write_gltf_embedded(scene: &Scene, mut writer: impl Write) -> Result<(), 
 // ---------------------------------------------------------------- import
 
 /// Most meshes one file may instantiate through its node hierarchy.
-const MAX_INSTANCES: usize = 1 << 16;
+pub(super) const MAX_INSTANCES: usize = 1 << 16;
 /// Most elements of an accessor without a buffer view (all zeros).
 const MAX_ZERO_ELEMENTS: usize = 1 << 20;
 

@@ -561,20 +561,29 @@ pub(super) fn push_clips(
 pub fn read_gltf_skinned(bytes: &[u8], base: Option<&Path>) -> Result<Vec<SkinnedMesh>, MeshError> {
     with_document(bytes, base, |doc, buffers| {
         let mut decoded = Decoded::new();
-        let mut parent_node: HashMap<usize, usize> = HashMap::new();
-        for node in doc.nodes() {
-            for c in node.children() {
-                if parent_node.insert(c.index(), node.index()).is_some() {
-                    return Err(parse(format!("node {} is the child of two nodes", c.index())));
-                }
-            }
-        }
+        let tree = Tree::new(doc)?;
+        let mut skins: HashMap<usize, ReadSkin> = HashMap::new();
+        let mut primitives = 0usize;
         let mut out = Vec::new();
         for node in doc.nodes() {
             let (Some(mesh), Some(skin)) = (node.mesh(), node.skin()) else { continue };
-            let binding = read_skin(doc, &skin, &parent_node, buffers, &mut decoded)?;
+            let binding = match skins.entry(skin.index()) {
+                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    e.insert(read_skin(doc, &skin, &tree, buffers, &mut decoded)?)
+                }
+            };
             for prim in mesh.primitives() {
                 let Some(topology) = topology_of(prim.mode()) else { continue };
+                primitives += 1;
+                if primitives > super::gltf::MAX_INSTANCES {
+                    return Err(unsupported(format!(
+                        "more than {} skinned mesh instances",
+                        super::gltf::MAX_INSTANCES
+                    )));
+                }
+                // Every instance holds its own copy of the skeleton and clips.
+                decoded.take(binding.binding.bytes())?;
                 decoded.take(super::gltf::primitive_bytes(&prim, topology))?;
                 let m = read_primitive(&mesh, &prim, topology, buffers)?;
                 let weights =
@@ -598,10 +607,58 @@ struct ReadSkin {
     new_index: Vec<usize>,
 }
 
+/// The node hierarchy, computed once per file: each node's parent, its
+/// depth-first interval (entry and exit times; `None` for a node on a cycle
+/// that no root reaches) and whether it or a node above it has a transform.
+struct Tree {
+    parent: HashMap<usize, usize>,
+    interval: Vec<Option<(usize, usize)>>,
+    moved: Vec<bool>,
+}
+
+impl Tree {
+    fn new(doc: &::gltf::Document) -> Result<Self, MeshError> {
+        let n = doc.nodes().len();
+        let mut parent = HashMap::new();
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+        let mut local_moved = vec![false; n];
+        for node in doc.nodes() {
+            local_moved[node.index()] =
+                Mat4::from_cols_array_2d(&node.transform().matrix()) != Mat4::IDENTITY;
+            for c in node.children() {
+                if parent.insert(c.index(), node.index()).is_some() {
+                    return Err(parse(format!("node {} is the child of two nodes", c.index())));
+                }
+                children[node.index()].push(c.index());
+            }
+        }
+        let mut interval = vec![None; n];
+        let mut moved = vec![false; n];
+        let mut clock = 0usize;
+        // (node, whether it is being left)
+        let mut stack: Vec<(usize, bool)> =
+            (0..n).rev().filter(|k| !parent.contains_key(k)).map(|k| (k, false)).collect();
+        while let Some((k, leaving)) = stack.pop() {
+            if leaving {
+                if let Some((tin, _)) = interval[k] {
+                    interval[k] = Some((tin, clock));
+                }
+                continue;
+            }
+            moved[k] = local_moved[k] || parent.get(&k).is_some_and(|&p| moved[p]);
+            interval[k] = Some((clock, clock));
+            clock += 1;
+            stack.push((k, true));
+            stack.extend(children[k].iter().rev().map(|&c| (c, false)));
+        }
+        Ok(Self { parent, interval, moved })
+    }
+}
+
 fn read_skin(
     doc: &::gltf::Document,
     skin: &::gltf::Skin<'_>,
-    parent_node: &HashMap<usize, usize>,
+    tree: &Tree,
     buffers: &[&[u8]],
     decoded: &mut Decoded,
 ) -> Result<ReadSkin, MeshError> {
@@ -640,45 +697,45 @@ fn read_skin(
             Some(n) => n.to_owned(),
         })
         .collect();
+    // The nearest joint above each joint, from the nesting of the node
+    // hierarchy's depth-first intervals (joints sorted by entry time).
+    let interval = |n: usize| tree.interval.get(n).copied().flatten();
+    let mut by_entry: Vec<(usize, usize, usize)> = Vec::with_capacity(joints.len());
+    for (k, j) in joints.iter().enumerate() {
+        let (tin, tout) = interval(j.index()).ok_or_else(|| {
+            parse(format!("{here}: joint node {} lies on a cycle of the node hierarchy", j.index()))
+        })?;
+        by_entry.push((tin, tout, k));
+    }
+    by_entry.sort_unstable();
+    let mut above: Vec<Option<usize>> = vec![None; joints.len()];
+    let mut open: Vec<(usize, usize)> = Vec::new();
+    for &(tin, tout, k) in &by_entry {
+        while open.last().is_some_and(|&(end, _)| end <= tin) {
+            open.pop();
+        }
+        above[k] = open.last().map(|&(_, slot)| slot);
+        open.push((tout, k));
+    }
     let mut list = Vec::with_capacity(joints.len());
     for (k, j) in joints.iter().enumerate() {
-        // The nearest joint above; nodes between are not supported unless
-        // there is no joint above (then they must not move the root).
-        let mut p = parent_node.get(&j.index()).copied();
-        let mut parent = None;
-        let mut between = Vec::new();
-        let mut steps = 0usize;
-        while let Some(n) = p {
-            steps += 1;
-            if steps > doc.nodes().len() {
-                return Err(parse(format!("node {} is its own ancestor", j.index())));
-            }
-            if let Some(&s) = slot_of.get(&n) {
-                parent = Some(s);
-                break;
-            }
-            between.push(n);
-            p = parent_node.get(&n).copied();
-        }
-        if parent.is_some() && !between.is_empty() {
-            return Err(unsupported(format!(
-                "{here}: joint node {} has the non-joint node {} between it and its parent joint",
-                j.index(),
-                between[0]
-            )));
-        }
-        if parent.is_none() {
-            if let Some(&n) = between.iter().find(|&&n| {
-                doc.nodes().nth(n).is_some_and(|a| {
-                    Mat4::from_cols_array_2d(&a.transform().matrix()) != Mat4::IDENTITY
-                })
-            }) {
+        let parent_of = tree.parent.get(&j.index()).copied();
+        let parent = match (parent_of, above[k]) {
+            (Some(p), Some(a)) if joints[a].index() == p => Some(a),
+            (Some(p), Some(_)) => {
                 return Err(unsupported(format!(
-                    "{here}: skeleton root node {} is moved by its ancestor node {n}, which is not a joint",
+                    "{here}: joint node {} has the node {p}, which is not a joint, between it and its parent joint",
                     j.index()
-                )));
+                )))
             }
-        }
+            (Some(p), None) if tree.moved.get(p).copied().unwrap_or(false) => {
+                return Err(unsupported(format!(
+                    "{here}: skeleton root node {} is moved by its ancestor node {p} (or one above it), which is not a joint",
+                    j.index()
+                )))
+            }
+            _ => None,
+        };
         let (t, r, s) = j.transform().decomposed();
         let rest = Transform {
             translation: Vec3::from(t),
