@@ -463,12 +463,15 @@ fn to_json(root: &json::Root) -> Result<Vec<u8>, MeshError> {
 /// aligned. Strips and fans are written as triangle lists (glTF forbids
 /// primitive restart); indices are `u16` for up to 65 535 vertices, else `u32`.
 /// A node's [`MorphAnimation`] is written as morph targets and a weights
-/// animation (see there).
+/// animation, a node's [`SkinBinding`](super::SkinBinding) as joint nodes,
+/// a skin and one animation per clip (see there).
 ///
 /// # Errors
 /// [`MeshError::InvalidNode`] for an invalid mesh, a sheared transform,
-/// material factors outside `[0, 1]` or an invalid morph animation
-/// ([`MorphAnimation::validate`]); [`MeshError::Io`] if the writer fails;
+/// material factors outside `[0, 1]`, an invalid morph animation
+/// ([`MorphAnimation::validate`]) or skin
+/// ([`SkinBinding::validate`](super::SkinBinding::validate)), a skinned
+/// node whose transform is not the identity or that has a morph animation too; [`MeshError::Io`] if the writer fails;
 /// [`MeshError::Unsupported`] past glTF's 4 GiB limit.
 pub fn write_glb(scene: &Scene, mut writer: impl Write) -> Result<(), MeshError> {
     let Built { root, mut bin } = build(scene)?;

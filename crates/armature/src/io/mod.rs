@@ -3,16 +3,23 @@
 //!
 //! Exporters take a [`Scene`]: named [`Node`]s, each a [`Mesh`], a transform,
 //! a basic PBR [`Material`] and, optionally, a [`MorphAnimation`] (the mesh's
-//! vertices baked frame by frame, written to glTF as morph targets).
+//! vertices baked frame by frame, written to glTF as morph targets) or a
+//! [`SkinBinding`] (a [`Skeleton`](crate::anim::Skeleton), skin weights,
+//! inverse bind matrices and [`Clip`](crate::anim::Clip)s, written to glTF
+//! as joint nodes, a skin and skeletal animations, glTF 2.0 §3.7.3 and
+//! §3.11).
 //! Importers answer plain [`Mesh`]es (one per OBJ object, STL solid or glTF
 //! primitive instance), so that external models can be collided with;
-//! [`read_gltf_animated`] answers each glTF mesh with its morph animation. Every reader takes untrusted bytes: it answers a
+//! [`read_gltf_animated`] answers each glTF mesh with its morph animation,
+//! [`read_gltf_skinned`] ([`load_skinned`]) each skinned glTF mesh with its
+//! skeleton, weights, inverse bind matrices and clips ([`SkinnedMesh`]).
+//! Every reader takes untrusted bytes: it answers a
 //! [`MeshError::Parse`] naming the line, accessor or buffer at fault, and
 //! never panics.
 //!
 //! | format | writes | reads |
 //! | --- | --- | --- |
-//! | glTF 2.0 | positions (with min/max), unit normals, `TEXCOORD_0`, `u16`/`u32` indices, a metallic-roughness material per node, node names and TRS transforms; morph animations as position (and normal) morph targets with a `LINEAR` weights animation | triangle, strip and fan primitives of the default scene with their world transforms; `f32` or normalized-integer texture coordinates; with [`read_gltf_animated`], `LINEAR` morph-weights animations evaluated into frames |
+//! | glTF 2.0 | positions (with min/max), unit normals, `TEXCOORD_0`, `u16`/`u32` indices, a metallic-roughness material per node, node names and TRS transforms; morph animations as position (and normal) morph targets with a `LINEAR` weights animation; skins as joint nodes, a skin with inverse bind matrices, `JOINTS_0`/`WEIGHTS_0` (top four influences) and one animation per clip | triangle, strip and fan primitives of the default scene with their world transforms; `f32` or normalized-integer texture coordinates; with [`read_gltf_animated`], `LINEAR` morph-weights animations evaluated into frames; with [`read_gltf_skinned`], skins (joints, inverse bind matrices, `JOINTS_n`/`WEIGHTS_n` of every allowed component type) and their `STEP`/`LINEAR`/`CUBICSPLINE` translation, rotation and scale clips |
 //! | OBJ | `o` per node, `v`/`vt`/`vn`, `f v/vt/vn`, in world space (an animated node's mesh, its frame 0) | `v`, `vt`, `vn`, `f` in all four forms, negative indices, polygons fan-triangulated, one mesh per `o` |
 //! | STL | binary or ASCII facets with face normals, in world space (an animated node's mesh, its frame 0) | binary (detected by its size, `84 + 50·n`) and ASCII; identical corners welded |
 //!
@@ -52,6 +59,10 @@
 //! * the vertex and index data a reader decodes, summed over every mesh and
 //!   instance, is checked against [`Limits::max_decoded_bytes`] before it is
 //!   allocated ([`MeshError::Limit`]);
+//! * [`read_gltf_skinned`] checks a skin's joint count against
+//!   [`Limits::max_joints`] and every channel's key count against
+//!   [`Limits::max_keys`] before reading them, and counts the inverse bind
+//!   matrices, weights and keys into the same decoded bytes;
 //! * [`read_gltf_animated`] checks a morph animation's keyframe count
 //!   against [`Limits::max_morph_frames`] and counts its targets, times,
 //!   weights, frames and blending work into the same decoded bytes;
@@ -67,6 +78,8 @@
 //! [`Limits::max_file_bytes`]: crate::limits::Limits::max_file_bytes
 //! [`Limits::max_decoded_bytes`]: crate::limits::Limits::max_decoded_bytes
 //! [`Limits::max_morph_frames`]: crate::limits::Limits::max_morph_frames
+//! [`Limits::max_joints`]: crate::limits::Limits::max_joints
+//! [`Limits::max_keys`]: crate::limits::Limits::max_keys
 
 // Sizes and counts come from untrusted files: convert them with checks.
 #![warn(clippy::cast_possible_truncation)]
@@ -635,6 +648,24 @@ pub fn load_animated(
 /// Read the skinned meshes of the `.glb` or `.gltf` file at `path` with
 /// [`read_gltf_skinned`] (its external buffers from its folder only); other
 /// formats have no skins: [`MeshError::Unsupported`].
+///
+/// ```
+/// use armature::anim::{Joint, Skeleton, SkinWeights};
+/// use armature::io::{self, Node, Scene, SkinBinding};
+/// let dir = tempfile::tempdir()?;
+/// let mesh = armature::mesh::Mesh {
+///     positions: vec![glam::Vec3::ZERO, glam::Vec3::X, glam::Vec3::Y],
+///     indices: vec![0, 1, 2],
+///     ..Default::default()
+/// };
+/// let skeleton = Skeleton::new(vec![Joint::new("root", None, glam::Vec3::Z)])?;
+/// let skin = SkinBinding::new(skeleton, SkinWeights::rigid(&[0, 0, 0], 1)?)?;
+/// let path = dir.path().join("rigid.gltf");
+/// io::save(&path, &Scene::new().with_node(Node::new("t", mesh).with_skin(skin.clone())))?;
+/// assert_eq!(io::load_skinned(&path)?[0].skin, skin);
+/// assert!(io::load_skinned(dir.path().join("rigid.obj")).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 ///
 /// # Errors
 /// As [`load`] and [`read_gltf_skinned`].

@@ -180,7 +180,7 @@ impl SkinBinding {
         for (j, m) in self.inverse_bind.iter().enumerate() {
             let affine = (m.row(3) - Vec4::W).abs().max_element() <= 1e-6;
             let det = m.determinant();
-            if !m.is_finite() || !affine || !(det.abs() > SINGULAR && det.is_finite()) {
+            if !(m.is_finite() && affine && det.abs() > SINGULAR && det.is_finite()) {
                 return Err(RigError::NotFinite {
                     field: format!(
                         "inverse bind matrix of joint {:?} (finite, affine and invertible)",
@@ -587,7 +587,7 @@ pub fn read_gltf_skinned(bytes: &[u8], base: Option<&Path>) -> Result<Vec<Skinne
                 decoded.take(super::gltf::primitive_bytes(&prim, topology))?;
                 let m = read_primitive(&mesh, &prim, topology, buffers)?;
                 let weights =
-                    read_weights(&mesh, &prim, m.positions.len(), &binding, buffers, &mut decoded)?;
+                    read_weights(&mesh, &prim, m.positions.len(), binding, buffers, &mut decoded)?;
                 let skin = SkinBinding { weights, ..binding.binding.clone() };
                 out.push(SkinnedMesh {
                     name: node.name().unwrap_or_default().to_owned(),
