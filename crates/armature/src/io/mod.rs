@@ -3,16 +3,23 @@
 //!
 //! Exporters take a [`Scene`]: named [`Node`]s, each a [`Mesh`], a transform,
 //! a basic PBR [`Material`] and, optionally, a [`MorphAnimation`] (the mesh's
-//! vertices baked frame by frame, written to glTF as morph targets).
+//! vertices baked frame by frame, written to glTF as morph targets) or a
+//! [`SkinBinding`] (a [`Skeleton`](crate::anim::Skeleton), skin weights,
+//! inverse bind matrices and [`Clip`](crate::anim::Clip)s, written to glTF
+//! as joint nodes, a skin and skeletal animations, glTF 2.0 §3.7.3 and
+//! §3.11).
 //! Importers answer plain [`Mesh`]es (one per OBJ object, STL solid or glTF
 //! primitive instance), so that external models can be collided with;
-//! [`read_gltf_animated`] answers each glTF mesh with its morph animation. Every reader takes untrusted bytes: it answers a
+//! [`read_gltf_animated`] answers each glTF mesh with its morph animation,
+//! [`read_gltf_skinned`] ([`load_skinned`]) each skinned glTF mesh with its
+//! skeleton, weights, inverse bind matrices and clips ([`SkinnedMesh`]).
+//! Every reader takes untrusted bytes: it answers a
 //! [`MeshError::Parse`] naming the line, accessor or buffer at fault, and
 //! never panics.
 //!
 //! | format | writes | reads |
 //! | --- | --- | --- |
-//! | glTF 2.0 | positions (with min/max), unit normals, `TEXCOORD_0`, `u16`/`u32` indices, a metallic-roughness material per node, node names and TRS transforms; morph animations as position (and normal) morph targets with a `LINEAR` weights animation | triangle, strip and fan primitives of the default scene with their world transforms; `f32` or normalized-integer texture coordinates; with [`read_gltf_animated`], `LINEAR` morph-weights animations evaluated into frames |
+//! | glTF 2.0 | positions (with min/max), unit normals, `TEXCOORD_0`, `u16`/`u32` indices, a metallic-roughness material per node, node names and TRS transforms; morph animations as position (and normal) morph targets with a `LINEAR` weights animation; skins as joint nodes, a skin with inverse bind matrices, `JOINTS_0`/`WEIGHTS_0` (top four influences) and one animation per clip | triangle, strip and fan primitives of the default scene with their world transforms; `f32` or normalized-integer texture coordinates; with [`read_gltf_animated`], `LINEAR` morph-weights animations evaluated into frames; with [`read_gltf_skinned`], skins (joints, inverse bind matrices, `JOINTS_n`/`WEIGHTS_n` of every allowed component type) and their `STEP`/`LINEAR`/`CUBICSPLINE` translation, rotation and scale clips |
 //! | OBJ | `o` per node, `v`/`vt`/`vn`, `f v/vt/vn`, in world space (an animated node's mesh, its frame 0) | `v`, `vt`, `vn`, `f` in all four forms, negative indices, polygons fan-triangulated, one mesh per `o` |
 //! | STL | binary or ASCII facets with face normals, in world space (an animated node's mesh, its frame 0) | binary (detected by its size, `84 + 50·n`) and ASCII; identical corners welded |
 //!
@@ -52,6 +59,10 @@
 //! * the vertex and index data a reader decodes, summed over every mesh and
 //!   instance, is checked against [`Limits::max_decoded_bytes`] before it is
 //!   allocated ([`MeshError::Limit`]);
+//! * [`read_gltf_skinned`] checks a skin's joint count against
+//!   [`Limits::max_joints`] and every channel's key count against
+//!   [`Limits::max_keys`] before reading them, and counts the inverse bind
+//!   matrices, weights and keys into the same decoded bytes;
 //! * [`read_gltf_animated`] checks a morph animation's keyframe count
 //!   against [`Limits::max_morph_frames`] and counts its targets, times,
 //!   weights, frames and blending work into the same decoded bytes;
@@ -67,6 +78,8 @@
 //! [`Limits::max_file_bytes`]: crate::limits::Limits::max_file_bytes
 //! [`Limits::max_decoded_bytes`]: crate::limits::Limits::max_decoded_bytes
 //! [`Limits::max_morph_frames`]: crate::limits::Limits::max_morph_frames
+//! [`Limits::max_joints`]: crate::limits::Limits::max_joints
+//! [`Limits::max_keys`]: crate::limits::Limits::max_keys
 
 // Sizes and counts come from untrusted files: convert them with checks.
 #![warn(clippy::cast_possible_truncation)]
@@ -81,6 +94,7 @@ use std::path::Path;
 mod gltf;
 mod morph;
 mod obj;
+mod skin;
 mod stl;
 
 pub use self::gltf::{
@@ -88,6 +102,7 @@ pub use self::gltf::{
 };
 pub use morph::MorphAnimation;
 pub use obj::{read_obj, write_obj};
+pub use skin::{read_gltf_skinned, SkinBinding, SkinnedMesh};
 pub use stl::{read_stl, write_stl_ascii, write_stl_binary};
 
 /// A basic metallic-roughness material (glTF's core PBR model).
@@ -133,6 +148,11 @@ pub struct Node {
     /// The mesh's vertices baked over time (frame 0 is [`mesh`](Self::mesh)),
     /// written to glTF as morph targets; `None` for a still mesh.
     pub morph_animation: Option<MorphAnimation>,
+    /// The skeleton that deforms the mesh, with its weights, inverse bind
+    /// matrices and clips (glTF 2.0 §3.7.3 "Skins"); `None` for a mesh
+    /// without a skin. A skinned node's transform must be the identity (glTF
+    /// ignores it) and it cannot have a morph animation too.
+    pub skin: Option<SkinBinding>,
 }
 
 impl Node {
@@ -145,6 +165,7 @@ impl Node {
             transform: Mat4::IDENTITY,
             material: Material::default(),
             morph_animation: None,
+            skin: None,
         }
     }
 
@@ -167,6 +188,16 @@ impl Node {
     #[must_use]
     pub fn with_morph_animation(mut self, animation: MorphAnimation) -> Self {
         self.morph_animation = Some(animation);
+        self
+    }
+
+    /// Bind the mesh to a skeleton: `skin`'s weights must be one set per
+    /// vertex of the node's mesh (checked when the scene is written,
+    /// [`SkinBinding::validate`]). The glTF writers write the skeleton's
+    /// joints, the skin and its clips (see [`SkinBinding`]).
+    #[must_use]
+    pub fn with_skin(mut self, skin: SkinBinding) -> Self {
+        self.skin = Some(skin);
         self
     }
 
@@ -228,6 +259,24 @@ impl Scene {
             }
             if let Some(anim) = &node.morph_animation {
                 anim.validate(&node.mesh).map_err(bad)?;
+            }
+            if let Some(skin) = &node.skin {
+                if node.morph_animation.is_some() {
+                    return Err(bad(MeshError::Unsupported {
+                        format: "scene",
+                        what: "a node with both a skin and a morph animation".into(),
+                    }));
+                }
+                if node.transform != Mat4::IDENTITY {
+                    return Err(bad(ParameterError::Vector {
+                        name: "transform",
+                        expected: "the identity for a skinned node (glTF ignores its transform; \
+                                   move the skeleton's roots instead)",
+                        value: node.transform.to_cols_array().map(f64::from).to_vec(),
+                    }
+                    .into()));
+                }
+                skin.validate(node.mesh.positions.len()).map_err(bad)?;
             }
         }
         Ok(())
@@ -593,5 +642,46 @@ pub fn load_animated(
             read_gltf_animated(&read_file(path)?, Some(folder))
         }
         _ => Ok(load(path)?.into_iter().map(|m| (m, None)).collect()),
+    }
+}
+
+/// Read the skinned meshes of the `.glb` or `.gltf` file at `path` with
+/// [`read_gltf_skinned`] (its external buffers from its folder only); other
+/// formats have no skins: [`MeshError::Unsupported`].
+///
+/// ```
+/// use armature::anim::{Joint, Skeleton, SkinWeights};
+/// use armature::io::{self, Node, Scene, SkinBinding};
+/// let dir = tempfile::tempdir()?;
+/// let mesh = armature::mesh::Mesh {
+///     positions: vec![glam::Vec3::ZERO, glam::Vec3::X, glam::Vec3::Y],
+///     indices: vec![0, 1, 2],
+///     ..Default::default()
+/// };
+/// let skeleton = Skeleton::new(vec![Joint::new("root", None, glam::Vec3::Z)])?;
+/// let skin = SkinBinding::new(skeleton, SkinWeights::rigid(&[0, 0, 0], 1)?)?;
+/// let path = dir.path().join("rigid.gltf");
+/// io::save(&path, &Scene::new().with_node(Node::new("t", mesh).with_skin(skin.clone())))?;
+/// assert_eq!(io::load_skinned(&path)?[0].skin, skin);
+/// assert!(io::load_skinned(dir.path().join("rigid.obj")).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+///
+/// # Errors
+/// As [`load`] and [`read_gltf_skinned`].
+pub fn load_skinned(path: impl AsRef<Path>) -> Result<Vec<SkinnedMesh>, MeshError> {
+    let path = path.as_ref();
+    match extension(path)?.as_str() {
+        "glb" | "gltf" => {
+            let folder = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            read_gltf_skinned(&read_file(path)?, Some(folder))
+        }
+        ext => Err(MeshError::Unsupported {
+            format: "file",
+            what: format!("{}: .{ext} files have no skins (only glTF has)", path.display()),
+        }),
     }
 }
