@@ -16,8 +16,8 @@ use crate::error::CliError;
 use crate::export;
 use crate::render::{self, Part, RenderOptions};
 use armature::anim::{
-    humanoid, parse_bvh, skin_dqs, skin_lbs, skinning_palette, write_bvh, Clip,
-    RootMotion, Skeleton, SkinWeights, Wrap,
+    humanoid, parse_bvh, skin_dqs, skin_lbs, skinning_palette, write_bvh, Clip, RootMotion,
+    Skeleton, SkinWeights, Wrap,
 };
 use armature::desc::CharacterDescription;
 use armature::io::{Material, Node, Scene, SkinBinding};
@@ -130,7 +130,8 @@ fn bvh_character(path: &Path) -> Result<Character, CliError> {
     let rest = bvh.skeleton.rest_matrices();
     let points: Vec<Vec3> = rest.iter().map(|m| m.w_axis.truncate()).collect();
     let size = armature::mesh::Aabb::from_points(&points).map_or(1.0, |b| b.size().max_element());
-    let (mesh, weights) = humanoid::bone_body(&bvh.skeleton, 12, (0.01 * size).max(1e-4)).map_err(&bad)?;
+    let (mesh, weights) =
+        humanoid::bone_body(&bvh.skeleton, 12, (0.01 * size).max(1e-4)).map_err(&bad)?;
     let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("motion").to_owned();
     let mut clip = bvh.clip;
     clip.name.clone_from(&name);
@@ -159,7 +160,8 @@ pub(crate) fn scene(c: &Character, source: &Path) -> Result<Scene, CliError> {
         base_color: [BODY_COLOR[0], BODY_COLOR[1], BODY_COLOR[2], 1.0],
         ..Material::default()
     };
-    Ok(Scene::new().with_node(Node::new(&c.name, c.mesh.clone()).with_material(material).with_skin(binding)))
+    Ok(Scene::new()
+        .with_node(Node::new(&c.name, c.mesh.clone()).with_material(material).with_skin(binding)))
 }
 
 /// The mesh skinned into the pose of `clip` at `t`.
@@ -176,7 +178,8 @@ pub(crate) fn posed(
     let bad = rig_error(source);
     let pose = clip.sample(&c.skeleton, t, Wrap::Clamp);
     let mut palette = Vec::new();
-    skinning_palette(&c.skeleton, &pose, &c.skeleton.inverse_bind_matrices(), &mut palette).map_err(&bad)?;
+    skinning_palette(&c.skeleton, &pose, &c.skeleton.inverse_bind_matrices(), &mut palette)
+        .map_err(&bad)?;
     let mut out = Mesh::default();
     match method {
         Skinning::Lbs => skin_lbs(&c.mesh, &c.weights, &palette, &mut out),
@@ -238,7 +241,11 @@ pub(crate) fn run(args: &AnimArgs) -> Result<(), CliError> {
     let ext = export::format_of(&args.out)?;
     export::check_neighbours(std::slice::from_ref(&args.out), args.force)?;
     let c = character(args)?;
-    let source = args.bvh.clone().or_else(|| args.character.clone()).unwrap_or_else(|| PathBuf::from("<defaults>"));
+    let source = args
+        .bvh
+        .clone()
+        .or_else(|| args.character.clone())
+        .unwrap_or_else(|| PathBuf::from("<defaults>"));
     let chosen = pick(&c, args.clip.as_deref())?;
     let scene = scene(&c, &source)?;
     let files = export::save_scene(&args.out, &scene, args.force)?;
@@ -266,10 +273,19 @@ pub(crate) fn run(args: &AnimArgs) -> Result<(), CliError> {
             })
             .sum();
         let motion = match rm {
-            Some(r) => format!(", root motion {:.3} m per cycle ({:.2} m/s) taken out", r.displacement.length(), r.velocity().length()),
+            Some(r) => format!(
+                ", root motion {:.3} m per cycle ({:.2} m/s) taken out",
+                r.displacement.length(),
+                r.velocity().length()
+            ),
             None => String::new(),
         };
-        println!("  clip {:?}: {:.3} s, {} tracks, {keys} keys{motion}", clip.name, clip.duration(), clip.tracks().len());
+        println!(
+            "  clip {:?}: {:.3} s, {} tracks, {keys} keys{motion}",
+            clip.name,
+            clip.duration(),
+            clip.tracks().len()
+        );
     }
     if let Some(png) = &args.png {
         film_strip(&c, chosen, args.poses as usize, args.skinning, &source)?

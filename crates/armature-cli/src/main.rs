@@ -29,6 +29,7 @@ mod error;
 mod eval;
 mod export;
 mod gallery;
+mod gallery_anim;
 mod gallery_sim;
 mod gallery_surfaces;
 mod inspect;

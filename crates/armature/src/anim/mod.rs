@@ -46,8 +46,8 @@ pub use blend::{
     LayerMode, MIN_WEIGHT,
 };
 pub use bvh::{euler_zxy_degrees, parse_bvh, write_bvh, Bvh, BvhChannel};
-pub use constraint::{swing_twist, twist_angle, BallSocket, Hinge, JointLimit, TwistChain};
 pub use clip::{Clip, ClipCursor, Interpolation, JointTracks, RootMotion, Track, TrackValue, Wrap};
+pub use constraint::{swing_twist, twist_angle, BallSocket, Hinge, JointLimit, TwistChain};
 pub use dqs::{skin_dqs, DualQuat};
 pub use skeleton::{unit_rotation, Joint, Pose, Skeleton, Transform, UNIT_TOLERANCE};
 pub use skin::{
