@@ -37,7 +37,9 @@ use std::path::Path;
 /// children), the skeleton's roots as roots of the scene, the mesh node (at
 /// the identity and a root of the scene, as the specification ignores a
 /// skinned mesh node's transform) with its `skin`, the skin's `joints` in
-/// skeleton order, its `inverseBindMatrices` (a `MAT4` float accessor) and,
+/// skeleton order, its `inverseBindMatrices` (a `MAT4` float accessor, each
+/// matrix's last row written exactly `0 0 0 1` as the specification requires
+/// of an affine matrix) and,
 /// for a skeleton of one root, its `skeleton`. The mesh gets `JOINTS_0`
 /// (`UNSIGNED_BYTE` for fewer than 256 joints, else `UNSIGNED_SHORT`) and
 /// `WEIGHTS_0` (`FLOAT`): each vertex's four largest influences
