@@ -667,3 +667,34 @@ fn nodes_above_and_between_joints_are_checked() {
         "{e}"
     );
 }
+
+#[test]
+fn dangling_skin_references_are_errors_not_panics() {
+    let plain = crafted([[0; 4], [1, 0, 0, 0], [2, 0, 0, 0]], [ONE; 3], TURN);
+    let edits: [(&str, fn(&mut Value)); 11] = [
+        ("joint node", |v| v["skins"][0]["joints"] = json!([0, 1, 9])),
+        ("joint listed twice", |v| v["skins"][0]["joints"] = json!([0, 1, 1])),
+        ("no joints", |v| v["skins"][0]["joints"] = json!([])),
+        ("inverse bind accessor", |v| v["skins"][0]["inverseBindMatrices"] = json!(42)),
+        ("inverse bind of the wrong type", |v| v["skins"][0]["inverseBindMatrices"] = json!(0)),
+        ("channel node", |v| v["animations"][0]["channels"][0]["target"]["node"] = json!(99)),
+        ("channel path", |v| v["animations"][0]["channels"][0]["target"]["path"] = json!("spin")),
+        ("channel sampler", |v| v["animations"][0]["channels"][0]["sampler"] = json!(5)),
+        ("interpolation", |v| v["animations"][0]["samplers"][0]["interpolation"] = json!("CUBIC")),
+        ("node skin", |v| v["nodes"][3]["skin"] = json!(9)),
+        ("JOINTS_0 accessor", |v| {
+            v["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = json!(99)
+        }),
+    ];
+    for (what, edit) in edits {
+        let mut v: Value = serde_json::from_slice(&plain).unwrap();
+        edit(&mut v);
+        let bytes = serde_json::to_vec(&v).unwrap();
+        let got = std::panic::catch_unwind(|| io::read_gltf_skinned(&bytes, None));
+        match got {
+            Ok(Err(e)) => println!("{what}: {e}"),
+            Ok(Ok(_)) => panic!("{what}: accepted"),
+            Err(_) => panic!("{what}: panicked"),
+        }
+    }
+}

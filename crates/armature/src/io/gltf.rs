@@ -786,6 +786,24 @@ pub(super) fn with_document<R>(
             }
         }
     }
+    // Nor does it check an animation channel's target (node index and path),
+    // which the `gltf` crate then unwraps.
+    for (a, anim) in json.animations.iter().enumerate() {
+        for (c, channel) in anim.channels.iter().enumerate() {
+            let node = channel.target.node.value();
+            if node >= json.nodes.len() {
+                return Err(parse(format!(
+                    "animation {a} channel {c}: target node {node} does not exist ({} nodes)",
+                    json.nodes.len()
+                )));
+            }
+            if !matches!(channel.target.path, Valid(_)) {
+                return Err(parse(format!(
+                    "animation {a} channel {c}: the target path is not translation, rotation, scale or weights"
+                )));
+            }
+        }
+    }
     let document = ::gltf::Document::from_json(json).map_err(|e| parse(e.to_string()))?;
     let doc = &document;
     let required: Vec<&str> = doc.extensions_required().collect();
