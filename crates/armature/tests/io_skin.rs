@@ -671,7 +671,8 @@ fn nodes_above_and_between_joints_are_checked() {
 #[test]
 fn dangling_skin_references_are_errors_not_panics() {
     let plain = crafted([[0; 4], [1, 0, 0, 0], [2, 0, 0, 0]], [ONE; 3], TURN);
-    let edits: [(&str, fn(&mut Value)); 11] = [
+    type Edit = fn(&mut Value);
+    let edits: [(&str, Edit); 11] = [
         ("joint node", |v| v["skins"][0]["joints"] = json!([0, 1, 9])),
         ("joint listed twice", |v| v["skins"][0]["joints"] = json!([0, 1, 1])),
         ("no joints", |v| v["skins"][0]["joints"] = json!([])),
