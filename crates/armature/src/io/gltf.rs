@@ -681,7 +681,10 @@ fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), MeshError> {
 /// Read the meshes of a `.glb` or `.gltf` file: one [`Mesh`] per triangle
 /// primitive (triangles, strips or fans) of each mesh node of the default
 /// scene (else the first scene), in world space. With no scene at all, every
-/// mesh once, untransformed. Point and line primitives are skipped.
+/// mesh once, untransformed. Point and line primitives are skipped. A
+/// skinned mesh is read as it is stored, in its bind shape, placed by its
+/// node like any other mesh; [`read_gltf_skinned`](super::read_gltf_skinned)
+/// reads it with its skin and clips.
 ///
 /// External buffers (`uri` a relative path) are read from the folder `base`
 /// and only from there: a URI with a scheme, an absolute path, a `..`
