@@ -681,7 +681,10 @@ fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), MeshError> {
 /// Read the meshes of a `.glb` or `.gltf` file: one [`Mesh`] per triangle
 /// primitive (triangles, strips or fans) of each mesh node of the default
 /// scene (else the first scene), in world space. With no scene at all, every
-/// mesh once, untransformed. Point and line primitives are skipped.
+/// mesh once, untransformed. Point and line primitives are skipped. A
+/// skinned mesh is read as it is stored, in its bind shape, placed by its
+/// node like any other mesh; [`read_gltf_skinned`](super::read_gltf_skinned)
+/// reads it with its skin and clips.
 ///
 /// External buffers (`uri` a relative path) are read from the folder `base`
 /// and only from there: a URI with a scheme, an absolute path, a `..`
@@ -783,6 +786,24 @@ pub(super) fn with_document<R>(
                         json.accessors.len()
                     )));
                 }
+            }
+        }
+    }
+    // Nor does it check an animation channel's target (node index and path),
+    // which the `gltf` crate then unwraps.
+    for (a, anim) in json.animations.iter().enumerate() {
+        for (c, channel) in anim.channels.iter().enumerate() {
+            let node = channel.target.node.value();
+            if node >= json.nodes.len() {
+                return Err(parse(format!(
+                    "animation {a} channel {c}: target node {node} does not exist ({} nodes)",
+                    json.nodes.len()
+                )));
+            }
+            if !matches!(channel.target.path, Valid(_)) {
+                return Err(parse(format!(
+                    "animation {a} channel {c}: the target path is not translation, rotation, scale or weights"
+                )));
             }
         }
     }
