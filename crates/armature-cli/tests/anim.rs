@@ -25,7 +25,10 @@ fn armature(args: &[&str]) -> Output {
 }
 
 fn text(o: &Output) -> (String, String) {
-    (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 fn s(p: &Path) -> &str {
@@ -51,7 +54,8 @@ fn the_default_character_exports_its_skin_and_five_clips() {
     let walk = armature::anim::humanoid::walk(&body, &Default::default()).unwrap();
     for k in 0..=10 {
         let t = k as f32 * 0.1;
-        let (a, b) = (walk.sample(&body, t, Wrap::Clamp), skin.clips[0].sample(&body, t, Wrap::Clamp));
+        let (a, b) =
+            (walk.sample(&body, t, Wrap::Clamp), skin.clips[0].sample(&body, t, Wrap::Clamp));
         for j in 0..body.len() {
             assert!((a.translations[j] - b.translations[j]).length() < 1e-5);
             let d = a.rotations[j].dot(b.rotations[j]).abs();
@@ -73,7 +77,18 @@ fn the_default_character_exports_its_skin_and_five_clips() {
 fn a_description_and_a_bvh_file_build_characters() {
     let dir = scratch("files");
     let glb = dir.join("character.glb");
-    let o = armature(&["anim", &example("character.json"), "-o", s(&glb), "--clip", "jump", "--png", s(&dir.join("jump.png")), "--skinning", "lbs"]);
+    let o = armature(&[
+        "anim",
+        &example("character.json"),
+        "-o",
+        s(&glb),
+        "--clip",
+        "jump",
+        "--png",
+        s(&dir.join("jump.png")),
+        "--skinning",
+        "lbs",
+    ]);
     let (out, err) = text(&o);
     assert!(o.status.success(), "{err}");
     assert!(out.contains("clip \"jump\"") && out.contains("clip \"fall_over\""), "{out}");

@@ -35,6 +35,12 @@
 //!   coloured distance constraints, substeps, compliance and damping; cloth
 //!   from any surface, skin on a moving surface, rope and hair, a drag
 //!   handle with a capped force, and wind.
+//! * [`anim`] — bones (Chapter 21): the one skeleton, poses and forward
+//!   kinematics, clips sampled as glTF specifies, blending and crossfades,
+//!   linear blend and dual-quaternion skinning with automatic weights,
+//!   hinge and swing–twist joint limits, twist bones, BVH motion capture,
+//!   and a built-in humanoid with procedural walk, run, jump and fall-over
+//!   clips; skins and skeletal clips export through [`io`].
 //! * [`limits`] — [`Limits`], the resource policy every constructor, loader
 //!   and the tessellator check before they allocate, and [`LimitError`].
 //! * [`error`] — the error families of curves, surfaces, meshes and
