@@ -65,12 +65,13 @@
 //! [`CurveError`] for curves, [`SurfaceError`] for surfaces, [`MeshError`]
 //! for tessellation and mesh files (wrapping an [`AnimationError`] for an
 //! animation given to the exporter), [`SimError`] for simulations and
-//! their time steps, and [`desc::DescError`] for
+//! their time steps, [`RigError`] for skeletons, clips, skins, joint
+//! limits and motion-capture files, and [`desc::DescError`] for
 //! descriptions (the field path, wrapping the curve or surface error). Each
 //! of the first three has a `Limit` variant carrying a [`LimitError`] when
 //! the input asks for more than [`Limits::current`] allows (degree, control
 //! points, sections, track frames, vertices, file and decoded bytes,
-//! nesting, morph-animation frames); a program raises a limit for its own work with
+//! nesting, morph-animation frames, joints, clip keys); a program raises a limit for its own work with
 //! [`Limits::scope`], a file never can. Evaluation on a validated object
 //! never panics and never returns NaN for finite input.
 //!
