@@ -7,7 +7,7 @@ use super::skeleton::{Pose, Skeleton};
 use crate::error::RigError;
 use crate::limits::Limits;
 use crate::mesh::Mesh;
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3, Vec3A, Vec4};
 
 /// One joint's share of a vertex.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -287,31 +287,61 @@ pub fn skin_lbs(
 ) -> Result<(), RigError> {
     check_skin_inputs(rest, weights, palette)?;
     prepare_output(rest, out);
-    let has_normals = !rest.normals.is_empty();
-    let has_tangents = !rest.tangents.is_empty();
-    for v in 0..rest.positions.len() {
-        let inf = weights.influences(v);
-        let (mut c0, mut c1, mut c2, mut c3) = (Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO);
-        for i in inf {
-            let m = &palette[i.joint as usize];
+    let palette = &palette[..weights.joints_used()];
+    let spans = weights.offsets.windows(2);
+    if rest.normals.is_empty() {
+        for ((span, p), dst) in spans.zip(&rest.positions).zip(&mut out.positions) {
+            let m = blend_matrix(&weights.influences[span[0] as usize..span[1] as usize], palette);
+            *dst = (m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3]).truncate();
+        }
+    } else {
+        let items = spans.zip(&rest.positions).zip(&rest.normals);
+        for (((span, p), n), (dst, dn)) in
+            items.zip(out.positions.iter_mut().zip(out.normals.iter_mut()))
+        {
+            let m = blend_matrix(&weights.influences[span[0] as usize..span[1] as usize], palette);
+            *dst = (m[0] * p.x + m[1] * p.y + m[2] * p.z + m[3]).truncate();
+            *dn = cofactor_normal_a(
+                Vec3A::from_vec4(m[0]),
+                Vec3A::from_vec4(m[1]),
+                Vec3A::from_vec4(m[2]),
+                (*n).into(),
+            );
+        }
+    }
+    if !rest.tangents.is_empty() {
+        for (v, t) in rest.tangents.iter().enumerate() {
+            let span = &weights.offsets[v..v + 2];
+            let m = blend_matrix(&weights.influences[span[0] as usize..span[1] as usize], palette);
+            let d = (m[0] * t.x + m[1] * t.y + m[2] * t.z).truncate().normalize_or_zero();
+            out.tangents[v] = d.extend(t.w);
+        }
+    }
+    Ok(())
+}
+
+/// `Σ wᵢ Pᵢ` by columns.
+#[inline(always)]
+fn blend_matrix(inf: &[Influence], palette: &[Mat4]) -> [Vec4; 4] {
+    let (mut c0, mut c1, mut c2, mut c3) = (Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO);
+    for i in inf {
+        if let Some(m) = palette.get(i.joint as usize) {
             c0 += m.x_axis * i.weight;
             c1 += m.y_axis * i.weight;
             c2 += m.z_axis * i.weight;
             c3 += m.w_axis * i.weight;
         }
-        let p = rest.positions[v];
-        out.positions[v] = (c0 * p.x + c1 * p.y + c2 * p.z + c3).truncate();
-        let (a, b, c) = (c0.truncate(), c1.truncate(), c2.truncate());
-        if has_normals {
-            out.normals[v] = cofactor_normal(a, b, c, rest.normals[v]);
-        }
-        if has_tangents {
-            let t = rest.tangents[v];
-            let d = (a * t.x + b * t.y + c * t.z).normalize_or_zero();
-            out.tangents[v] = d.extend(t.w);
-        }
     }
-    Ok(())
+    [c0, c1, c2, c3]
+}
+
+/// [`cofactor_normal`] in SIMD lanes.
+#[inline(always)]
+fn cofactor_normal_a(a: Vec3A, b: Vec3A, c: Vec3A, n: Vec3A) -> Vec3 {
+    let bc = b.cross(c);
+    let m = bc * n.x + c.cross(a) * n.y + a.cross(b) * n.z;
+    let m = if a.dot(bc) < 0.0 { -m } else { m };
+    m.normalize_or_zero().into()
 }
 
 /// Options of [`auto_weights`].
