@@ -20,11 +20,16 @@
 //!   on every joint, translation on the root, 2 s at 30 keys/s) sampled for
 //!   1000 instances (100 quick) at staggered times with a cursor each, ns
 //!   per instance.
+//! * `anim/blend 2 layers 60 joints x1000`: for 1000 instances (100 quick),
+//!   two sampled poses blended with [`blend_weighted`] (weights 0.3 and 0.7:
+//!   translations and scales averaged, rotations by the hemisphere-aligned
+//!   normalised weighted sum) and an upper-body override layer applied on
+//!   top with [`apply_layers`] (a per-joint mask, slerp); ns per instance.
 
 use crate::harness::{BenchError, Case, Config};
 use armature::anim::{
-    skin_dqs, skin_lbs, skinning_palette, Clip, ClipCursor, Interpolation, Joint, JointTracks,
-    Pose, Skeleton, SkinWeights, Track, Wrap,
+    apply_layers, blend_weighted, skin_dqs, skin_lbs, skinning_palette, Clip, ClipCursor,
+    Interpolation, Joint, JointTracks, Layer, Pose, Skeleton, SkinWeights, Track, Wrap,
 };
 use armature::mesh::Mesh;
 use armature::rng::SplitMix64;
@@ -193,6 +198,31 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
                 clip.sample_into(*t, Wrap::Loop, cursor, pose);
             }
             black_box(states[0].2.rotations[JOINTS - 1]);
+        }),
+        peer: None,
+        flops: None,
+        measured: None,
+    });
+
+    let blend_skeleton = s.clone();
+    let pairs: Vec<(Pose, Pose, Pose)> = (0..instances)
+        .map(|_| (random_pose(&s, &mut rng), random_pose(&s, &mut rng), random_pose(&s, &mut rng)))
+        .collect();
+    let mask: Vec<f32> = (0..JOINTS).map(|j| if j >= JOINTS / 2 { 1.0 } else { 0.0 }).collect();
+    let mut blended: Vec<Pose> = vec![Pose::default(); instances];
+    out.push(Case {
+        name: "anim/blend 2 layers 60 joints x1000".into(),
+        note: format!(
+            "{instances} instances: blend_weighted of two poses (0.3, 0.7), then one masked \
+             override layer (half the joints, weight 0.6) by apply_layers; ns per instance"
+        ),
+        evals: instances,
+        ours: Box::new(move || {
+            for ((a, b, c), out) in pairs.iter().zip(&mut blended) {
+                let _ = blend_weighted(&blend_skeleton, &[(a, 0.3), (b, 0.7)], None, out);
+                let _ = apply_layers(out, &[Layer::new(c, 0.6).with_mask(&mask)]);
+            }
+            black_box(blended[0].rotations[JOINTS - 1]);
         }),
         peer: None,
         flops: None,

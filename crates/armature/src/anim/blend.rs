@@ -57,7 +57,7 @@ pub fn blend_weighted(
             check_mask(&format!("blend mask {k}"), mask, n)?;
         }
     }
-    *out = Pose::rest(skeleton);
+    out.set_rest(skeleton);
     for j in 0..n {
         let mut total = 0.0f32;
         let mut t = Vec3::ZERO;
@@ -328,6 +328,7 @@ pub struct Animator {
     current: Playing,
     fading: Option<(Playing, f32, f32)>,
     scratch: Pose,
+    incoming: Pose,
 }
 
 impl Animator {
@@ -341,6 +342,7 @@ impl Animator {
             current: Playing { clip: 0, time: 0.0, cursor: ClipCursor::default() },
             fading: None,
             scratch: Pose::default(),
+            incoming: Pose::default(),
         }
     }
 
@@ -459,20 +461,20 @@ impl Animator {
                 got: out.len(),
             });
         }
-        *out = Pose::rest(skeleton);
+        out.set_rest(skeleton);
         let Some(clip) = self.clips.get(self.current.clip) else { return Ok(()) };
         clip.sample_into(self.current.time, self.wrap, &mut self.current.cursor, out);
         if let Some((prev, elapsed, duration)) = &mut self.fading {
             let w = crossfade_weight(*elapsed, *duration);
-            self.scratch = Pose::rest(skeleton);
+            self.scratch.set_rest(skeleton);
             self.clips[prev.clip].sample_into(
                 prev.time,
                 self.wrap,
                 &mut prev.cursor,
                 &mut self.scratch,
             );
-            let incoming = out.clone();
-            blend_weighted(skeleton, &[(&self.scratch, 1.0 - w), (&incoming, w)], None, out)?;
+            self.incoming.clone_from(out);
+            blend_weighted(skeleton, &[(&self.scratch, 1.0 - w), (&self.incoming, w)], None, out)?;
         }
         Ok(())
     }

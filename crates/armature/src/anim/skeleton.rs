@@ -510,6 +510,17 @@ impl Pose {
         }
     }
 
+    /// Make this the skeleton's rest pose, reusing the buffers.
+    pub fn set_rest(&mut self, skeleton: &Skeleton) {
+        let r = skeleton.rest();
+        self.translations.clear();
+        self.translations.extend(r.iter().map(|t| t.translation));
+        self.rotations.clear();
+        self.rotations.extend(r.iter().map(|t| t.rotation));
+        self.scales.clear();
+        self.scales.extend(r.iter().map(|t| t.scale));
+    }
+
     /// How many joints.
     #[must_use]
     pub fn len(&self) -> usize {
