@@ -11,6 +11,8 @@ const BIN: &str = env!("CARGO_BIN_EXE_armature");
 
 fn scratch(sub: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("anim-tests").join(sub);
+    // Fresh each run: a `.bin` left by the last run is (rightly) not replaced without --force.
+    let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("create scratch dir");
     dir
 }
