@@ -85,7 +85,7 @@
 //! ```
 //!
 //! Runnable programs: `crates/armature/examples/` (`cargo run --release -p
-//! armature --example curve`, `lathe_inertia`, `sphere_glb`, `bvh_ray`).
+//! armature --example curve`, `lathe_inertia`, `sphere_glb`, `bvh_ray`, `cloth`, `walk`).
 
 pub mod anim;
 pub mod collide;
