@@ -3,7 +3,7 @@
 use super::*;
 use crate::rng::SplitMix64;
 use glam::{Quat, Vec3};
-use std::f32::consts::{FRAC_PI_2, PI};
+use std::f32::consts::FRAC_PI_2;
 
 /// The rotation angle between two unit quaternions, accurate near zero
 /// (glam's `angle_between` takes an `acos` of a dot product near 1, whose
@@ -328,7 +328,6 @@ fn falling_over_takes_the_rigid_rod_time_and_ends_lying_down() {
     let hips = m[0].w_axis.truncate();
     assert!((hips.y - humanoid::ANKLE_HEIGHT).abs() < 1e-3, "{hips}");
     assert!(angle(end.rotations[0], Quat::from_rotation_x(FRAC_PI_2)) < 1e-4);
-    let _ = PI;
 }
 
 #[test]

@@ -128,6 +128,20 @@ pub fn unit_rotation(field: impl FnOnce() -> String, q: Quat) -> Result<Quat, Ri
     Ok(q / length)
 }
 
+/// At least one joint and at most [`Limits::max_joints`].
+fn check_joint_count(count: usize) -> Result<(), RigError> {
+    if count == 0 {
+        return Err(RigError::NoJoints);
+    }
+    Limits::check(
+        "max_joints",
+        "skeleton joints",
+        count as u64,
+        Limits::current().max_joints as u64,
+    )?;
+    Ok(())
+}
+
 /// Check that a vector is finite.
 pub(crate) fn finite_vec3(field: impl FnOnce() -> String, v: Vec3) -> Result<Vec3, RigError> {
     if v.is_finite() {
@@ -158,15 +172,7 @@ impl Skeleton {
     /// [`RigError::NotFinite`] or [`RigError::NotUnit`] for a rest
     /// transform, naming the joint.
     pub fn new(joints: Vec<Joint>) -> Result<Self, RigError> {
-        if joints.is_empty() {
-            return Err(RigError::NoJoints);
-        }
-        Limits::check(
-            "max_joints",
-            "skeleton joints",
-            joints.len() as u64,
-            Limits::current().max_joints as u64,
-        )?;
+        check_joint_count(joints.len())?;
         let count = joints.len();
         let mut by_name = std::collections::HashMap::with_capacity(count);
         let mut names = Vec::with_capacity(count);
@@ -218,15 +224,7 @@ impl Skeleton {
     pub fn from_unordered(
         joints: Vec<(String, Option<String>, Transform)>,
     ) -> Result<(Self, Vec<usize>), RigError> {
-        if joints.is_empty() {
-            return Err(RigError::NoJoints);
-        }
-        Limits::check(
-            "max_joints",
-            "skeleton joints",
-            joints.len() as u64,
-            Limits::current().max_joints as u64,
-        )?;
+        check_joint_count(joints.len())?;
         let mut by_name = std::collections::HashMap::with_capacity(joints.len());
         for (index, (name, _, _)) in joints.iter().enumerate() {
             if let Some(first) = by_name.insert(name.as_str(), index) {

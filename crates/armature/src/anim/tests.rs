@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::error::RigError;
-use glam::{Mat4, Quat, Vec3};
+use glam::{Quat, Vec3};
 use std::f32::consts::{FRAC_PI_2, PI};
 
 fn arm() -> Skeleton {
@@ -316,5 +316,4 @@ fn skin_weights_normalise_and_refuse_bad_sets() {
     );
     let e = SkinWeights::new(&[vec![(0, -1.0), (1, 2.0)]], 2).unwrap_err();
     assert!(matches!(e, RigError::Weights { .. }), "{e}");
-    let _ = Mat4::IDENTITY;
 }

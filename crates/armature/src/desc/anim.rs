@@ -79,8 +79,8 @@ fn default_segments() -> usize {
 
 fn default_clips() -> Vec<ClipDescription> {
     vec![
-        ClipDescription::Walk { name: None, speed: None, period: None, keys: None },
-        ClipDescription::Run { name: None, speed: None, period: None, keys: None },
+        ClipDescription::Walk(GaitDescription::default()),
+        ClipDescription::Run(GaitDescription::default()),
         ClipDescription::Jump { name: None, height: None, distance: None, rate: None },
         ClipDescription::FallOver { name: None, lean_degrees: None, rate: None },
         ClipDescription::Blend {
@@ -97,35 +97,9 @@ fn default_clips() -> Vec<ClipDescription> {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ClipDescription {
     /// A walk cycle ([`humanoid::walk`]).
-    Walk {
-        /// The clip's name (default `"walk"`).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        name: Option<String>,
-        /// Forward speed, m/s.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        speed: Option<f32>,
-        /// One cycle, s.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        period: Option<f32>,
-        /// Keys per cycle.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        keys: Option<usize>,
-    },
+    Walk(GaitDescription),
     /// A run cycle ([`humanoid::run`]).
-    Run {
-        /// The clip's name (default `"run"`).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        name: Option<String>,
-        /// Forward speed, m/s.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        speed: Option<f32>,
-        /// One cycle, s.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        period: Option<f32>,
-        /// Keys per cycle.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        keys: Option<usize>,
-    },
+    Run(GaitDescription),
     /// A standing jump ([`humanoid::jump`]).
     Jump {
         /// The clip's name (default `"jump"`).
@@ -168,6 +142,25 @@ pub enum ClipDescription {
     },
 }
 
+/// The fields of a `walk` or `run` clip; each absent field takes the
+/// kind's default ([`humanoid::Gait`]).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitDescription {
+    /// The clip's name (default: the kind).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Forward speed, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f32>,
+    /// One cycle, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period: Option<f32>,
+    /// Keys per cycle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keys: Option<usize>,
+}
+
 /// A built character: skeleton, joint limits, skinned body and clips.
 #[derive(Debug, Clone)]
 pub struct Rig {
@@ -206,26 +199,23 @@ impl CharacterDescription {
         let mut root_motion = Vec::with_capacity(self.clips.len());
         for (k, c) in self.clips.iter().enumerate() {
             let at = |f: &str| format!("clips[{k}]{f}");
-            let (clip, is_cyclic) = match c {
-                ClipDescription::Walk { name, speed, period, keys }
-                | ClipDescription::Run { name, speed, period, keys } => {
-                    let run = matches!(c, ClipDescription::Run { .. });
+            // The clip, whether it is cyclic, and the name the description gives it.
+            let (mut clip, is_cyclic, rename) = match c {
+                ClipDescription::Walk(g) | ClipDescription::Run(g) => {
+                    let run = matches!(c, ClipDescription::Run(_));
                     let base = if run { humanoid::Gait::run() } else { humanoid::Gait::default() };
                     let gait = humanoid::Gait {
-                        speed: speed.unwrap_or(base.speed),
-                        period: period.unwrap_or(base.period),
-                        keys: keys.unwrap_or(base.keys),
+                        speed: g.speed.unwrap_or(base.speed),
+                        period: g.period.unwrap_or(base.period),
+                        keys: g.keys.unwrap_or(base.keys),
                     };
-                    let mut clip = if run {
+                    let clip = if run {
                         humanoid::run(&skeleton, &gait)
                     } else {
                         humanoid::walk(&skeleton, &gait)
                     }
                     .map_err(rig(at("")))?;
-                    if let Some(n) = name {
-                        clip.name.clone_from(n);
-                    }
-                    (clip, true)
+                    (clip, true, g.name.as_ref())
                 }
                 ClipDescription::Jump { name, height, distance, rate } => {
                     let d = humanoid::JumpParams::default();
@@ -234,11 +224,7 @@ impl CharacterDescription {
                         distance: distance.unwrap_or(d.distance),
                         rate: rate.unwrap_or(d.rate),
                     };
-                    let mut clip = humanoid::jump(&skeleton, &p).map_err(rig(at("")))?;
-                    if let Some(n) = name {
-                        clip.name.clone_from(n);
-                    }
-                    (clip, false)
+                    (humanoid::jump(&skeleton, &p).map_err(rig(at("")))?, false, name.as_ref())
                 }
                 ClipDescription::FallOver { name, lean_degrees, rate } => {
                     let d = humanoid::FallParams::default();
@@ -246,11 +232,7 @@ impl CharacterDescription {
                         lean: lean_degrees.map_or(d.lean, f32::to_radians),
                         rate: rate.unwrap_or(d.rate),
                     };
-                    let mut clip = humanoid::fall_over(&skeleton, &p).map_err(rig(at("")))?;
-                    if let Some(n) = name {
-                        clip.name.clone_from(n);
-                    }
-                    (clip, false)
+                    (humanoid::fall_over(&skeleton, &p).map_err(rig(at("")))?, false, name.as_ref())
                 }
                 ClipDescription::Blend { name, of, weights, keys } => {
                     if let Some(w) = weights {
@@ -286,9 +268,12 @@ impl CharacterDescription {
                     }
                     let clip = blend_cycles(name, &skeleton, &parts, keys.unwrap_or(24))
                         .map_err(rig(at("")))?;
-                    (clip, true)
+                    (clip, true, None)
                 }
             };
+            if let Some(n) = rename {
+                clip.name.clone_from(n);
+            }
             if clips.iter().any(|c| c.name == clip.name) {
                 return Err(DescError::new(
                     at(".name"),

@@ -32,7 +32,7 @@ pub mod curve;
 pub mod sim;
 pub mod surface;
 
-pub use anim::{CharacterDescription, ClipDescription, Rig};
+pub use anim::{CharacterDescription, ClipDescription, GaitDescription, Rig};
 pub use curve::{
     ArcDescription, BezierDescription, CatmullRomDescription, CircleDescription, Curve,
     CurveDescription, EllipseDescription, NurbsDescription, PointDescription,
