@@ -853,6 +853,18 @@ pub enum RigError {
         /// The surface or mesh error.
         message: String,
     },
+    /// Two joints asked to form a chain where the second does not descend
+    /// from the first (inverse kinematics).
+    #[error("joint {tip:?} does not descend from joint {root:?}: they are not a chain")]
+    NotAChain {
+        /// The chain's first joint.
+        root: String,
+        /// The joint given as its end.
+        tip: String,
+    },
+    /// An inverse-kinematics solve given no end effectors.
+    #[error("an inverse-kinematics solve needs at least one end effector")]
+    NoEffectors,
     /// A motion-capture (BVH) or other text file that does not parse.
     #[error("line {line}: {message}")]
     Parse {

@@ -27,10 +27,13 @@
 //!   nearest allowed one; the ragdoll and the IK solvers use them.
 //! * [`parse_bvh`] / [`write_bvh`] — Biovision Hierarchy motion capture to
 //!   and from a skeleton and a clip.
+//! * [`ik`] — inverse kinematics: the two-bone cosine rule, motion paths,
+//!   Chapter 21's `IKapproach`, and CCD, FABRIK and damped-least-squares
+//!   solvers for chains and trees with joint limits (in `f64`).
 //! * [`humanoid`] — a built-in 26-joint skeleton with its joint limits, a
 //!   body of lathes, and procedural walk, run, jump and fall-over clips.
 //!
-//! All of it is `f32` (glam), like the meshes it deforms.
+//! All of it but [`ik`] is `f32` (glam), like the meshes it deforms.
 
 mod blend;
 mod bvh;
@@ -38,6 +41,7 @@ mod clip;
 mod constraint;
 mod dqs;
 pub mod humanoid;
+pub mod ik;
 mod skeleton;
 mod skin;
 

@@ -129,7 +129,7 @@ pub fn unit_rotation(field: impl FnOnce() -> String, q: Quat) -> Result<Quat, Ri
 }
 
 /// At least one joint and at most [`Limits::max_joints`].
-fn check_joint_count(count: usize) -> Result<(), RigError> {
+pub(crate) fn check_joint_count(count: usize) -> Result<(), RigError> {
     if count == 0 {
         return Err(RigError::NoJoints);
     }
