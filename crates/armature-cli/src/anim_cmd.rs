@@ -26,7 +26,7 @@ use glam::Vec3;
 use std::path::{Path, PathBuf};
 
 /// The body's colour.
-const BODY_COLOR: [f32; 3] = [0.30, 0.52, 0.78];
+pub(crate) const BODY_COLOR: [f32; 3] = [0.30, 0.52, 0.78];
 
 /// How the film strip is skinned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -8,6 +8,8 @@
 //! armature info MODEL                 a mesh file (.glb, .gltf, .obj, .stl): meshes, vertices, triangles, bounds
 //! armature sim FILE -o OUT.glb       bake a cloth, skin, rope or hair description into an animated mesh
 //!                                     (--seconds S, --fps F, --png P, --report R.json)
+//! armature anim [CHAR] -o OUT.glb   build a skinned character and its clips (--bvh F, --png P, --bvh-out B)
+//! armature ik [SCENE] [-o OUT]        solve an IK scene: joint rotations as JSON, or the reach baked to .glb
 //! armature gallery [-o DIR]           write the gallery: curve SVGs, surface meshes and PNG pictures,
 //!                                     and glTF/OBJ/STL models of tessellated surfaces (DIR/models)
 //! ```
@@ -30,8 +32,10 @@ mod eval;
 mod export;
 mod gallery;
 mod gallery_anim;
+mod gallery_ik;
 mod gallery_sim;
 mod gallery_surfaces;
+mod ik_cmd;
 mod inspect;
 mod mesh_cmd;
 mod models;
@@ -173,6 +177,24 @@ enum Command {
     /// pose. --png draws a film strip of a clip, --bvh-out writes it as
     /// BVH. A bad file exits with code 2 naming the field, joint or line.
     Anim(anim_cmd::AnimArgs),
+    /// Solve an inverse-kinematics scene: print the joint rotations as
+    /// JSON, or bake the reach to an animated mesh.
+    ///
+    /// Without SCENE: the built-in humanoid reaches for a cup with its
+    /// right hand. SCENE (`.json` or `.toml`, documented in the library's
+    /// `armature::desc::ik`) names the model (the humanoid, or a chain of
+    /// bones with hinge, ball or fixed joints and their limits), the end
+    /// effectors with position or position-and-orientation targets, the
+    /// solver (dls, ccd, fabrik, or approach — Chapter 21's IKapproach)
+    /// and the number of frames of the reach: each effector's target moves
+    /// from where it starts along a straight line, each frame solved from
+    /// the last. The solution (joint rotations, hinge angles, the report:
+    /// reached or not, remaining errors, iterations) goes to stdout or to a
+    /// `.json` OUT; a `.glb` or `.gltf` OUT holds the skinned body with the
+    /// reach as a clip and a cup at each target. An unreachable target is
+    /// reported, not an error; a bad file exits with code 2 naming the
+    /// field.
+    Ik(ik_cmd::IkArgs),
     /// Write the gallery: an SVG plot and JSON description of every curve
     /// technique, a `.glb`, PNG picture and scene file of every surface
     /// technique, the simulations of examples/sim (an animated `.glb`, a PNG
@@ -201,6 +223,7 @@ fn main() -> ExitCode {
         }
         Command::Sim(args) => sim_cmd::run(&args),
         Command::Anim(args) => anim_cmd::run(&args),
+        Command::Ik(args) => ik_cmd::run(&args),
         Command::Gallery { out } => gallery::run(&out),
     };
     match result {

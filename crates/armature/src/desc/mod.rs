@@ -29,10 +29,12 @@
 
 pub mod anim;
 pub mod curve;
+pub mod ik;
 pub mod sim;
 pub mod surface;
 
 pub use anim::{CharacterDescription, ClipDescription, GaitDescription, Rig};
+pub use ik::{IkDescription, IkScene, IkSolution};
 pub use curve::{
     ArcDescription, BezierDescription, CatmullRomDescription, CircleDescription, Curve,
     CurveDescription, EllipseDescription, NurbsDescription, PointDescription,
