@@ -12,13 +12,34 @@
 //! * [`Solver`] — the trait of the iterative solvers; each returns an
 //!   [`IkReport`] (reached or not, remaining error, iterations). An
 //!   unreachable target is a reported result, never an error.
+//! * [`TwoBoneChain`] — two bones in closed form by the cosine rule, in 2-D
+//!   (both branches, the nearer one or a preferred bend sign) and 3-D (pole
+//!   vector or minimal motion, shortest-arc bone rotations), soft reach,
+//!   [`solve_two_bone_skeleton`] on a skeleton's limb; [`motion_path_2d`] /
+//!   [`motion_path_3d`] walk the effector along a line or curve step by step
+//!   without the elbow flipping, and [`joint_space_route_2d`] with
+//!   [`wasted_motion`] measures the wasteful alternative (Figures
+//!   21.10–21.12).
 
 mod linkage;
+mod path;
+mod two_bone;
 
 pub use linkage::{
     check_effectors, check_pose, Dof, Effector, Frame, IkReport, Link, Linkage, LinkagePose,
     SolveOptions, Solver, Target,
 };
+pub use path::{
+    joint_space_route_2d, motion_path_2d, motion_path_3d, straight_path_2d, straight_path_3d,
+    wasted_motion, Limits2, MotionCost, Path2, Path3, PathOptions, PathReport, PathStep2,
+    PathStep3, PathStop, MAX_PATH_STEPS,
+};
+pub use two_bone::{
+    solve_two_bone_2d, solve_two_bone_3d, solve_two_bone_skeleton, Angles2, Bend, Reach, Solution2,
+    Solution3, TwoBoneChain, TwoBoneOptions, TwoBoneReport,
+};
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod two_bone_tests;
