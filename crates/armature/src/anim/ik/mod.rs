@@ -12,13 +12,32 @@
 //! * [`Solver`] — the trait of the iterative solvers; each returns an
 //!   [`IkReport`] (reached or not, remaining error, iterations). An
 //!   unreachable target is a reported result, never an error.
+//! * [`ik_approach`] — the chapter's `IKapproach(chain, target)` (Exercise
+//!   21.2): one call moves the chain a little toward the target, in
+//!   proportion to the distance left; [`approach_until`] repeats it and
+//!   returns the distances; [`PlanarChain`] is a 2-D chain of bones to try
+//!   it on.
+//! * [`Ccd`] — cyclic coordinate descent (Wang & Chen 1991, Welman 1993),
+//!   one joint at a time from the tip back, limits clamped per turn.
+//! * [`Fabrik`] — forward and backward reaching IK (Aristidou & Lasenby
+//!   2011) on one chain, turned back into joint rotations within the limits.
 
+mod approach;
+mod ccd;
+mod fabrik;
 mod linkage;
 
+pub use approach::{
+    approach_until, ik_approach, ApproachOptions, ApproachRun, ApproachStep, PlanarChain,
+};
+pub use ccd::Ccd;
+pub use fabrik::Fabrik;
 pub use linkage::{
     check_effectors, check_pose, Dof, Effector, Frame, IkReport, Link, Linkage, LinkagePose,
     SolveOptions, Solver, Target,
 };
 
+#[cfg(test)]
+mod chain_tests;
 #[cfg(test)]
 mod tests;
