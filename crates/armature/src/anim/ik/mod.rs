@@ -20,11 +20,28 @@
 //!   without the elbow flipping, and [`joint_space_route_2d`] with
 //!   [`wasted_motion`] measures the wasteful alternative (Figures
 //!   21.10–21.12).
+//! * [`ik_approach`] — the chapter's `IKapproach(chain, target)` (Exercise
+//!   21.2): one call moves the chain a little toward the target, in
+//!   proportion to the distance left; [`approach_until`] repeats it and
+//!   returns the distances; [`PlanarChain`] is a 2-D chain of bones to try
+//!   it on.
+//! * [`Ccd`] — cyclic coordinate descent (Wang & Chen 1991, Welman 1993),
+//!   one joint at a time from the tip back, limits clamped per turn.
+//! * [`Fabrik`] — forward and backward reaching IK (Aristidou & Lasenby
+//!   2011) on one chain, turned back into joint rotations within the limits.
 
+mod approach;
+mod ccd;
+mod fabrik;
 mod linkage;
 mod path;
 mod two_bone;
 
+pub use approach::{
+    approach_until, ik_approach, ApproachOptions, ApproachRun, ApproachStep, PlanarChain,
+};
+pub use ccd::Ccd;
+pub use fabrik::Fabrik;
 pub use linkage::{
     check_effectors, check_pose, Dof, Effector, Frame, IkReport, Link, Linkage, LinkagePose,
     SolveOptions, Solver, Target,
@@ -39,6 +56,8 @@ pub use two_bone::{
     Solution3, TwoBoneChain, TwoBoneOptions, TwoBoneReport,
 };
 
+#[cfg(test)]
+mod chain_tests;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
