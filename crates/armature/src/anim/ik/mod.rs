@@ -29,9 +29,16 @@
 //!   one joint at a time from the tip back, limits clamped per turn.
 //! * [`Fabrik`] — forward and backward reaching IK (Aristidou & Lasenby
 //!   2011) on one chain, turned back into joint rotations within the limits.
+//! * [`Dls`] — damped least squares (Wampler 1986, Nakamura & Hanafusa
+//!   1986) with Levenberg–Marquardt damping, joint limits and seeded
+//!   restarts: whole trees, several effectors, position or frame targets.
+//! * [`arms`] — reference arms: the KUKA LBR iiwa 14 R820-like 7-joint arm
+//!   ([`arms::iiwa14`]) and planar chains of hinges ([`arms::planar`]).
 
 mod approach;
+pub mod arms;
 mod ccd;
+mod dls;
 mod fabrik;
 mod linkage;
 mod path;
@@ -41,6 +48,7 @@ pub use approach::{
     approach_until, ik_approach, ApproachOptions, ApproachRun, ApproachStep, PlanarChain,
 };
 pub use ccd::Ccd;
+pub use dls::{Dls, DlsWorkspace};
 pub use fabrik::Fabrik;
 pub use linkage::{
     check_effectors, check_pose, Dof, Effector, Frame, IkReport, Link, Linkage, LinkagePose,
@@ -58,6 +66,8 @@ pub use two_bone::{
 
 #[cfg(test)]
 mod chain_tests;
+#[cfg(test)]
+mod dls_tests;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
