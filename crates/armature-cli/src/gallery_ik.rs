@@ -122,11 +122,11 @@ fn chain_points(points: &[glam::DVec2], dx: f64) -> Vec<[f64; 2]> {
 /// the motion path (the tip along the straight line, each step solved from
 /// the one before). Returns the SVG and a caption with the measured costs.
 pub(crate) fn two_bone_figure() -> Result<(String, String), CliError> {
+    use crate::plot::{Figure, LegendKey, Marker, Plot, Shape, Stroke, TextStyle, GREY, SERIES};
     use armature::anim::ik::{
         joint_space_route_2d, straight_path_2d, wasted_motion, Angles2, Limits2, PathOptions,
         TwoBoneChain,
     };
-    use crate::plot::{Figure, LegendKey, Marker, Plot, Shape, Stroke, TextStyle, GREY, SERIES};
     use glam::DVec2;
     let err = |e: armature::RigError| gallery_error(TWO_BONE, e.to_string());
     let chain = TwoBoneChain::new(1.0, 0.8).map_err(err)?;
@@ -154,11 +154,10 @@ pub(crate) fn two_bone_figure() -> Result<(String, String), CliError> {
     let mut along = vec![start_step];
     along.extend(path.steps.iter().copied());
     let good = wasted_motion(&along);
-    let direct_travel = (direct.angles.shoulder - start.shoulder).abs()
-        + (direct.angles.elbow - start.elbow).abs();
+    let direct_travel =
+        (direct.angles.shoulder - start.shoulder).abs() + (direct.angles.elbow - start.elbow).abs();
     let other = direct.solutions[1 - direct.chosen];
-    let other_travel =
-        (other.shoulder - start.shoulder).abs() + (other.elbow - start.elbow).abs();
+    let other_travel = (other.shoulder - start.shoulder).abs() + (other.elbow - start.elbow).abs();
 
     let mut plot = Plot::new("").equal_aspect(true).axes(false);
     let (blue, red, green) = (SERIES[1], SERIES[0], SERIES[2]);
@@ -167,10 +166,13 @@ pub(crate) fn two_bone_figure() -> Result<(String, String), CliError> {
     let joint = Marker::new(Shape::Circle, 3.5, crate::plot::INK);
     let goal = Marker::hollow(Shape::Diamond, 7.0, crate::plot::INK);
     let start_pts = [root, e0, t0];
-    for (k, (title, dx)) in
-        [("21.10 the direct solution", 0.0), ("21.11 a wasteful route", 2.6), ("21.12 the motion path", 5.2)]
-            .into_iter()
-            .enumerate()
+    for (k, (title, dx)) in [
+        ("21.10 the direct solution", 0.0),
+        ("21.11 a wasteful route", 2.6),
+        ("21.12 the motion path", 5.2),
+    ]
+    .into_iter()
+    .enumerate()
     {
         plot.label([dx - 0.6, 1.45], title, TextStyle::new(crate::plot::INK, 13.0));
         plot.polyline(&chain_points(&start_pts, dx), Stroke::dashed(GREY, 2.0, "4 3"));
@@ -204,9 +206,9 @@ pub(crate) fn two_bone_figure() -> Result<(String, String), CliError> {
         }
     }
     plot.legend("start pose", LegendKey::Line(Stroke::dashed(GREY, 2.0, "4 3")));
-    plot.legend("minimal-motion solution (the branch nearer the start)", LegendKey::Line(bone(blue)));
-    plot.legend("the other branch; the joint-space route to it", LegendKey::Line(bone(red)));
-    plot.legend("motion path: the tip along the line, each step solved from the last", LegendKey::Line(bone(green)));
+    plot.legend("minimal motion", LegendKey::Line(bone(blue)));
+    plot.legend("far branch, joint route", LegendKey::Line(bone(red)));
+    plot.legend("motion path", LegendKey::Line(bone(green)));
     plot.legend("target", LegendKey::Marker(goal));
     let mut figure = Figure::new(f64::from(crate::gallery_surfaces::PICTURE.0))
         .title("Two bones: Chapter 21, Figures 21.10–21.12, from the solver");
@@ -236,12 +238,13 @@ pub(crate) fn two_bone_figure() -> Result<(String, String), CliError> {
 /// successive calls (fading in), and the distance to the target against
 /// the call, on a log scale.
 pub(crate) fn approach_figure() -> Result<(String, String), CliError> {
-    use armature::anim::ik::{ik_approach, ApproachOptions, LinkagePose, PlanarChain};
     use crate::plot::{Figure, LegendKey, Marker, Plot, Shape, Stroke, SERIES};
+    use armature::anim::ik::{ik_approach, ApproachOptions, LinkagePose, PlanarChain};
     use glam::DVec2;
     let err = |e: armature::RigError| gallery_error(APPROACH, e.to_string());
     let lengths: Vec<f64> = (0..12).map(|k| 0.3 - 0.012 * f64::from(k)).collect();
-    let chain = PlanarChain::new(&lengths, -100f64.to_radians(), 100f64.to_radians()).map_err(err)?;
+    let chain =
+        PlanarChain::new(&lengths, -100f64.to_radians(), 100f64.to_radians()).map_err(err)?;
     let target = DVec2::new(-0.9, 1.6);
     let effector = chain.effector(target);
     let mut pose = LinkagePose::zero(chain.linkage().len());

@@ -64,9 +64,10 @@ pub(crate) fn load(scene: Option<&Path>) -> Result<(IkScene, PathBuf, String), C
         }
         None => (PathBuf::from("<defaults>"), "reach".to_owned(), IkDescription::default()),
     };
-    let built = desc
-        .build()
-        .map_err(|source_err| CliError::SimFile { path: source.clone(), source: Box::new(source_err) })?;
+    let built = desc.build().map_err(|source_err| CliError::SimFile {
+        path: source.clone(),
+        source: Box::new(source_err),
+    })?;
     Ok((built, source, name))
 }
 
@@ -275,7 +276,8 @@ pub(crate) fn run(args: &IkArgs) -> Result<(), CliError> {
         r.restarts,
     );
     let needs_character = ext == "glb" || ext == "gltf" || args.png.is_some();
-    let character = if needs_character { Some(character(&scene, &reach, &name, &source)?) } else { None };
+    let character =
+        if needs_character { Some(character(&scene, &reach, &name, &source)?) } else { None };
     let cup_meshes = if needs_character { cups(&scene, &source)? } else { Vec::new() };
     match (&args.out, ext.as_str()) {
         (None, _) => println!("{text}"),

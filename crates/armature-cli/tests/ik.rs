@@ -49,7 +49,8 @@ fn the_default_scene_reaches_the_cup_and_bakes_a_skinned_reach() {
     assert!(v["limit_violation"].as_f64().unwrap() <= 1e-6, "{v}");
     let e = &v["effectors"][0];
     assert_eq!(e["joint"], "hand_end_r");
-    let p: Vec<f64> = e["position"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let p: Vec<f64> =
+        e["position"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     let cup = armature::desc::ik::CUP;
     let d = ((p[0] - cup[0]).powi(2) + (p[1] - cup[1]).powi(2) + (p[2] - cup[2]).powi(2)).sqrt();
     assert!(d < 1e-4, "hand at {p:?}, cup at {cup:?}");
@@ -88,7 +89,8 @@ fn an_unreachable_target_is_reported_not_refused() {
     assert_eq!(v["reached"], false, "{v}");
     // Two unit bones toward (3, 1): the tip stops at reach 2 on the line to the target.
     let e = &v["effectors"][0];
-    let p: Vec<f64> = e["position"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let p: Vec<f64> =
+        e["position"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
     assert!((r - 2.0).abs() < 1e-6, "tip at {p:?}");
     assert!((p[1] / p[0] - 1.0 / 3.0).abs() < 1e-4, "tip at {p:?}");

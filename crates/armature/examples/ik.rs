@@ -6,7 +6,7 @@
 //! `cargo run --release -p armature --example ik`
 
 use armature::anim::ik::{
-    ik_approach, ApproachOptions, Angles2, Dls, Effector, Linkage, LinkagePose, PlanarChain,
+    ik_approach, Angles2, ApproachOptions, Dls, Effector, Linkage, LinkagePose, PlanarChain,
     SolveOptions, Solver, Target, TwoBoneChain,
 };
 use armature::anim::{humanoid, Pose};
@@ -38,7 +38,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut calls = 0;
     let mut last = f64::INFINITY;
     loop {
-        let step = ik_approach(planar.linkage(), &effector, &mut pose, &ApproachOptions::default())?;
+        let step =
+            ik_approach(planar.linkage(), &effector, &mut pose, &ApproachOptions::default())?;
         calls += 1;
         assert!(step.after < last || step.after < 1e-9, "the distance grew at call {calls}");
         last = step.after;

@@ -28,13 +28,13 @@
 //!
 //! | field | meaning | default |
 //! |---|---|---|
-//! | `model` | `{"kind": "humanoid", "segments": 12}` (the built-in 26-joint humanoid and its joint limits, a body of lathes with `segments` around each limb) or `{"kind": "chain", "bones": […], "base": [x, y, z]}` (below) | the humanoid |
+//! | `model` | `{"kind": "humanoid", "segments": 12, "free_root": false}` (the built-in 26-joint humanoid and its joint limits, a body of lathes with `segments` around each limb; the hips stay put unless `free_root`) or `{"kind": "chain", "bones": […], "base": [x, y, z]}` (below) | the humanoid |
 //! | `effectors` | a list of `{"joint", "point", "target", "orientation", "weight"}`: the joint (by name) the effector rides on, the point in its frame (default the origin), the target position, an optional target orientation as a unit quaternion `[x, y, z, w]` (world frame), and a weight (default 1) | the humanoid's right hand reaching for a cup at `[-0.25, 1.1, 0.35]` |
 //! | `solver` | `dls` (damped least squares, any tree, position and orientation), `ccd`, `fabrik`, or `approach` (Chapter 21's `IKapproach`, one small step per frame) | `dls` |
 //! | `tolerance` | position tolerance, metres | 1e-4 |
 //! | `rotation_tolerance` | orientation tolerance, radians | 1e-3 |
 //! | `max_iterations` | iteration cap per solve | 200 |
-//! | `restarts` | further attempts from perturbed starts when a solve stalls | 8 |
+//! | `restarts` | further attempts from perturbed starts when a solve stalls (the last frame only: a restart mid-reach would jump) | 8 |
 //! | `frames` | frames of the reach: each effector's target moves from where the effector starts to its target along a straight line (smoothstep in time), each frame solved from the last — Chapter 21's motion path; 1 solves once | 48 |
 //! | `fps` | frames per second of the baked clip | 30 |
 //!
@@ -53,7 +53,7 @@ use crate::anim::ik::{
     ik_approach, ApproachOptions, Ccd, Dls, Dof, Effector, Fabrik, Frame, IkReport, Link, Linkage,
     LinkagePose, SolveOptions, Solver, Target,
 };
-use crate::anim::{humanoid, BallSocket, Joint, Pose, Skeleton, SkinWeights};
+use crate::anim::{humanoid, BallSocket, Joint, JointLimit, Pose, Skeleton, SkinWeights};
 use crate::error::RigError;
 use crate::mesh::Mesh;
 use glam::{DQuat, DVec3, Vec3};
@@ -143,6 +143,10 @@ pub enum ModelDescription {
         /// The body's lathe resolution around each limb.
         #[serde(default = "default_segments")]
         segments: usize,
+        /// Let the solver turn the hips (the root) too: the whole body
+        /// leans. Off, the hips stay as they are and the feet on the ground.
+        #[serde(default)]
+        free_root: bool,
     },
     /// A chain of bones.
     Chain {
@@ -156,7 +160,7 @@ pub enum ModelDescription {
 
 impl Default for ModelDescription {
     fn default() -> Self {
-        Self::Humanoid { segments: default_segments() }
+        Self::Humanoid { segments: default_segments(), free_root: false }
     }
 }
 
@@ -365,10 +369,13 @@ impl IkDescription {
     /// `effectors[0].joint`, `fps`) with what is wrong.
     pub fn build(&self) -> Result<IkScene, DescError> {
         let (skeleton, linkage, mesh, weights) = match &self.model {
-            ModelDescription::Humanoid { segments } => {
+            ModelDescription::Humanoid { segments, free_root } => {
                 let skeleton = humanoid::skeleton();
-                let linkage = Linkage::from_skeleton(&skeleton, &humanoid::limits())
-                    .map_err(rig("model"))?;
+                let mut limits = humanoid::limits();
+                if !free_root {
+                    limits[0] = JointLimit::Fixed;
+                }
+                let linkage = Linkage::from_skeleton(&skeleton, &limits).map_err(rig("model"))?;
                 let (mesh, weights) =
                     humanoid::body(&skeleton, *segments).map_err(rig("model.segments"))?;
                 (skeleton, linkage, mesh, weights)
@@ -376,9 +383,8 @@ impl IkDescription {
             ModelDescription::Chain { bones, base } => {
                 let (skeleton, linkage) = chain(bones, *base)?;
                 let shortest = bones.iter().map(|b| b.length).fold(f64::INFINITY, f64::min);
-                let (mesh, weights) =
-                    humanoid::bone_body(&skeleton, 12, (0.06 * shortest) as f32)
-                        .map_err(rig("model.bones"))?;
+                let (mesh, weights) = humanoid::bone_body(&skeleton, 12, (0.06 * shortest) as f32)
+                    .map_err(rig("model.bones"))?;
                 (skeleton, linkage, mesh, weights)
             }
         };
@@ -489,7 +495,10 @@ impl IkScene {
                     }),
                 };
             }
-            let report = self.step(&effectors, &mut pose)?;
+            // Restarts jump to a random pose: in the middle of a reach that
+            // would be a pop, so only the last frame may use them.
+            let restarts = if k + 1 == self.frames { self.options.restarts } else { 0 };
+            let report = self.step(&effectors, &mut pose, restarts)?;
             coordinates.push(pose.clone());
             frame_reports.push(report);
         }
@@ -512,8 +521,14 @@ impl IkScene {
     }
 
     /// One frame's solve toward `effectors` from `pose`.
-    fn step(&self, effectors: &[Effector], pose: &mut LinkagePose) -> Result<IkReport, RigError> {
-        let (linkage, options) = (&self.linkage, &self.options);
+    fn step(
+        &self,
+        effectors: &[Effector],
+        pose: &mut LinkagePose,
+        restarts: usize,
+    ) -> Result<IkReport, RigError> {
+        let linkage = &self.linkage;
+        let options = &SolveOptions { restarts, ..self.options };
         match self.solver {
             SolverName::Dls => Dls::default().solve(linkage, effectors, pose, options),
             SolverName::Ccd => Ccd.solve(linkage, effectors, pose, options),

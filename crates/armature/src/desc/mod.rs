@@ -34,11 +34,11 @@ pub mod sim;
 pub mod surface;
 
 pub use anim::{CharacterDescription, ClipDescription, GaitDescription, Rig};
-pub use ik::{IkDescription, IkScene, IkSolution};
 pub use curve::{
     ArcDescription, BezierDescription, CatmullRomDescription, CircleDescription, Curve,
     CurveDescription, EllipseDescription, NurbsDescription, PointDescription,
 };
+pub use ik::{IkDescription, IkScene, IkSolution};
 pub use sim::{SimDescription, SimKind, Simulation};
 pub use surface::{
     BezierGridDescription, BsplineGridDescription, CatmullRomGridDescription, ConeDescription,

@@ -116,9 +116,9 @@ impl Solver for Fabrik {
     /// Besides those of [`check_effectors`] and [`check_pose`]:
     /// [`RigError::Count`] for more than one effector (trees are not
     /// supported); [`RigError::ZeroLengthBone`] when two consecutive points
-    /// of the chain coincide (a link at offset zero from its parent, or an
-    /// effector point at its link's joint): FABRIK needs every bone's
-    /// direction.
+    /// of the chain coincide (a link at offset zero from its parent; an
+    /// effector point at its link's joint is taken as the point of the
+    /// link's parent instead): FABRIK needs every bone's direction.
     fn solve(
         &self,
         linkage: &Linkage,
@@ -135,9 +135,23 @@ impl Solver for Fabrik {
                 got: effectors.len(),
             });
         }
-        let e = &effectors[0];
-        let chain = ancestors(linkage, e.link);
         let links = linkage.links();
+        // An effector at its link's joint (a chain's tip joint) is the point
+        // `offset` of that link in its parent's frame: the same position
+        // whatever the link's own rotation, so the chain ends one link
+        // earlier instead of in a bone of zero length.
+        let mut reduced = effectors[0];
+        while reduced.point == DVec3::ZERO {
+            match links[reduced.link].parent {
+                Some(p) => {
+                    reduced.point = links[reduced.link].offset;
+                    reduced.link = p;
+                }
+                None => break,
+            }
+        }
+        let e = &reduced;
+        let chain = ancestors(linkage, e.link);
         let n = chain.len();
         let mut lengths: Vec<f64> = chain[1..].iter().map(|&i| links[i].offset.length()).collect();
         lengths.push(e.point.length());
