@@ -27,6 +27,8 @@ use std::f64::consts::{PI, TAU};
 pub struct TwoBoneChain {
     l1: f64,
     l2: f64,
+    inv1: f64,
+    inv2: f64,
 }
 
 /// How the tip came to where it is.
@@ -114,6 +116,11 @@ impl Angles2 {
 pub(crate) fn wrap(a: f64) -> f64 {
     if a > -PI && a <= PI {
         return a;
+    }
+    // One turn off, the common case for differences of wrapped angles.
+    let b = if a > PI { a - TAU } else { a + TAU };
+    if b > -PI && b <= PI {
+        return b;
     }
     let r = (a + PI).rem_euclid(TAU) - PI;
     if r <= -PI {
@@ -217,7 +224,7 @@ impl TwoBoneChain {
         }
         let l1 = validate::positive("first bone length", l1)?;
         let l2 = validate::positive("second bone length", l2)?;
-        Ok(Self { l1, l2 })
+        Ok(Self { l1, l2, inv1: 1.0 / l1, inv2: 1.0 / l2 })
     }
 
     /// The chain of the points `root`, `elbow`, `tip`.
@@ -327,11 +334,15 @@ impl TwoBoneChain {
     fn shape(&self, dist: &Distance) -> (f64, f64) {
         let (l1, l2, r) = (self.l1, self.l2, dist.reach);
         match dist.bend {
-            Some(b) if b == 0.0 => (0.0, 1.0),
-            Some(b) if b == PI => (0.0, -1.0),
             Some(b) => {
-                let (sin, cos) = b.sin_cos();
-                (2.0 * l1 * l2 * sin, cos)
+                if b == 0.0 {
+                    (0.0, 1.0)
+                } else if b == PI {
+                    (0.0, -1.0)
+                } else {
+                    let (sin, cos) = b.sin_cos();
+                    (2.0 * l1 * l2 * sin, cos)
+                }
             }
             None => {
                 let cos = ((r * r - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)).clamp(-1.0, 1.0);
@@ -422,8 +433,12 @@ impl TwoBoneChain {
             Some(Bend::Positive) => 0,
             Some(Bend::Negative) => 1,
             None => {
-                let (a, b) = (current.distance(&solutions[0]), current.distance(&solutions[1]));
-                usize::from(b < a)
+                // Compare squared joint-space distances (no square root).
+                let sq = |s: &Angles2| {
+                    let (x, y) = (s.shoulder - current.shoulder, s.elbow - current.elbow);
+                    x * x + y * y
+                };
+                usize::from(sq(&solutions[1]) < sq(&solutions[0]))
             }
         };
         let angles = solutions[chosen];
@@ -440,7 +455,8 @@ impl TwoBoneChain {
             _ => angles.positions(self, root),
         };
         let error = (tip - target).length();
-        let report = self.report(d, (tip - root).length(), error, dist.case);
+        let reach = if heading.is_some() { r } else { (tip - root).length() };
+        let report = self.report(d, reach, error, dist.case);
         Ok(Solution2 { solutions, chosen, angles, elbow, tip, report })
     }
 
@@ -480,7 +496,7 @@ impl TwoBoneChain {
     /// The solve of [`TwoBoneChain::solve_3d`] on checked inputs: no
     /// allocation, one square root per length and no trigonometry (the
     /// exponential of the soft curve aside).
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments, reason = "the checked arguments of solve_3d, passed on")]
     fn solve_3d_unchecked(
         &self,
         root: DVec3,
@@ -523,10 +539,12 @@ impl TwoBoneChain {
             // l1 = l2 folded onto the root.
             (root + l1 * u, root)
         };
-        let n1 = (new_elbow - root) / l1;
+        // Both new directions are unit by construction, and a rotation keeps
+        // the old forearm's length: no normalisation.
+        let n1 = (new_elbow - root) * self.inv1;
         let first = DQuat::from_rotation_arc(u1, n1);
-        let n2 = ((new_tip - new_elbow) / l2).normalize();
-        let second = DQuat::from_rotation_arc((first * v2).normalize(), n2);
+        let n2 = (new_tip - new_elbow) * self.inv2;
+        let second = DQuat::from_rotation_arc(first * v2, n2);
         let error = (new_tip - target).length();
         let report = self.report(d, r, error, dist.case);
         Solution3 { elbow: new_elbow, tip: new_tip, first, second, report }
