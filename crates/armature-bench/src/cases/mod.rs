@@ -9,6 +9,7 @@ pub mod anim;
 pub mod collide;
 pub mod curve;
 pub mod ik;
+pub mod ik_analytic;
 pub mod sim;
 pub mod surface;
 pub mod tess;
@@ -31,6 +32,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "sim", build: sim::cases },
     Area { name: "anim", build: anim::cases },
     Area { name: "ik", build: ik::cases },
+    Area { name: "ik-analytic", build: ik_analytic::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.
