@@ -8,6 +8,7 @@ use crate::harness::{BenchError, Case, Config};
 pub mod anim;
 pub mod collide;
 pub mod curve;
+pub mod ik_chains;
 pub mod sim;
 pub mod surface;
 pub mod tess;
@@ -29,6 +30,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "tess", build: tess::cases },
     Area { name: "sim", build: sim::cases },
     Area { name: "anim", build: anim::cases },
+    Area { name: "ik-chains", build: ik_chains::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.
