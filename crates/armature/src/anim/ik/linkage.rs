@@ -608,7 +608,7 @@ impl Default for SolveOptions {
             rotation_tolerance: 1e-4,
             max_iterations: 100,
             restarts: 8,
-            seed: 0x1c0f_fee,
+            seed: 0x01c0_ffee,
         }
     }
 }
