@@ -3,11 +3,14 @@
 //! target, in proportion to how far the end still is; called once a frame,
 //! the chain glides onto the target instead of snapping to it.
 //!
-//! The step is the minimum-norm (Gauss–Newton) step of the chain's
-//! position Jacobian, `Δθ = rate · Jᵀ (J Jᵀ + μ I)⁻¹ e` with `e` the error
-//! from the effector to the target and a tiny damping `μ` (10⁻⁶ of the
-//! trace of `J Jᵀ`, only so that a chain in the plane or a straight chain
-//! still has an inverse), capped so that no joint turns more than
+//! The step is the damped minimum-norm step of the chain's position
+//! Jacobian, `Δθ = rate · Jᵀ (J Jᵀ + μ I)⁻¹ e` with `e` the error from the
+//! effector to the target and the damping `μ = |e|² + 10⁻⁹ tr(J Jᵀ)` (the
+//! Levenberg–Marquardt choice of Yamashita & Fukushima 2001: it vanishes
+//! at a reachable target, so the step becomes Gauss–Newton's, and stays
+//! large toward an unreachable one, where it tames the steps of a nearly
+//! straight chain; the trace term keeps a planar chain invertible),
+//! capped so that no joint turns more than
 //! [`ApproachOptions::max_turn`] in one call. Joints pressed against a
 //! limit by the step are taken out of the Jacobian first (the active set of
 //! a projected gradient method). The step is then tried at its full length
@@ -90,11 +93,32 @@ struct Column {
 
 /// Chapter 21's `IKapproach(chain, target)`: one call moves each joint of
 /// the chain from the linkage root to `effector.link` a small amount toward
-/// `effector.target`, in proportion to the remaining distance (see the
-/// [module docs](self) for the step and the line search). Only the target
+/// `effector.target`, in proportion to the remaining distance (the step
+/// and the line search are under *Method* below). Only the target
 /// position is used (a [`Target::Frame`]'s orientation is ignored). Joint
 /// limits hold after every call: hinge angles are clamped exactly, balls
 /// projected with [`Linkage::clamp`]'s rule.
+///
+/// # Method
+///
+/// The step is the damped minimum-norm step of the chain's position
+/// Jacobian, `Δθ = rate · Jᵀ (J Jᵀ + μ I)⁻¹ e` with `e` the error from the
+/// effector to the target and the damping `μ = |e|² + 10⁻⁹ tr(J Jᵀ)` (the
+/// Levenberg–Marquardt choice of Yamashita & Fukushima 2001: it vanishes
+/// at a reachable target, so the step becomes Gauss–Newton's, and stays
+/// large toward an unreachable one, where it tames the steps of a nearly
+/// straight chain; the trace term keeps a planar chain invertible),
+/// capped so that no joint turns more than
+/// [`ApproachOptions::max_turn`] in one call. Joints pressed against a
+/// limit by the step are taken out of the Jacobian first (the active set of
+/// a projected gradient method). The step is then tried at its full length
+/// and halved until the clamped pose is closer to the target than before
+/// (a backtracking line search): a call never makes the distance larger,
+/// and whenever the chain is not at a stationary point of the distance
+/// (reachable targets, away from limits that block every direction) it
+/// makes it strictly smaller. At `rate = 1` near a solution this is Newton's
+/// method and the distance falls quadratically; at `rate = r` it falls by
+/// about the factor `1 − r` per call.
 ///
 /// # Errors
 /// The errors of [`check_effectors`] and [`check_pose`];

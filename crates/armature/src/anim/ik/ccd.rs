@@ -12,7 +12,7 @@
 //! zero-length bone, such as three hinges at one point) are fine; a joint
 //! on which the effector or the target sits is skipped for that turn.
 
-use super::{check_effectors, check_pose, Dof, Effector, IkReport, Linkage, LinkagePose};
+use super::{check_effectors, check_pose, Dof, Effector, Frame, IkReport, Linkage, LinkagePose};
 use super::{SolveOptions, Solver};
 use crate::error::RigError;
 use crate::rng::SplitMix64;
@@ -53,8 +53,8 @@ pub(super) fn clamp_link(linkage: &Linkage, pose: &mut LinkagePose, i: usize) {
 /// direction is taken as undefined and the joint is skipped for the turn.
 const TINY: f64 = 1e-12;
 
-/// Cyclic coordinate descent (Wang & Chen 1991, Welman 1993); see the
-/// [module docs](self).
+/// Cyclic coordinate descent (Wang & Chen 1991, Welman 1993); the turns
+/// are under *Method* below.
 ///
 /// One iteration is one sweep per effector, in the order given, over the
 /// links from the root to the effector's link, last link first (several
@@ -71,6 +71,18 @@ const TINY: f64 = 1e-12;
 /// (seeded by `options.seed`), and the best pose found is kept. An
 /// unreachable target leaves the chain stretched toward it,
 /// `reached: false`.
+///
+/// # Method
+///
+/// A hinge turns about its axis only: both directions are projected onto
+/// the plane normal to the axis and the angle between them is added to the
+/// hinge's angle, then clamped to its range. A ball turns by the shortest
+/// rotation taking the one direction onto the other, then is projected
+/// into its [`crate::anim::BallSocket`] if it has one. Each turn is applied
+/// to the effector's position at once, so one sweep costs one forward
+/// kinematics pass. CCD needs no bone directions, so coincident joints (a
+/// zero-length bone, such as three hinges at one point) are fine; a joint
+/// on which the effector or the target sits is skipped for that turn.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Ccd;
 
@@ -81,7 +93,7 @@ impl Ccd {
         effector: &Effector,
         chain: &[usize],
         pose: &mut LinkagePose,
-        frames: &mut Vec<super::Frame>,
+        frames: &mut Vec<Frame>,
     ) {
         linkage.frames_into(pose, frames);
         let mut p = effector.frame(frames).position;
@@ -153,7 +165,8 @@ pub(super) fn attempts(
     // Beyond reach the error only tends to its floor: no stall, no restart.
     let reachable = effectors.iter().all(|e| within_reach(linkage, e));
     let restarts = if reachable { options.restarts } else { 0 };
-    let mut report = IkReport::measure(linkage, effectors, pose, options, 0, 0);
+    let mut frames = Vec::with_capacity(linkage.len());
+    let mut report = measure(linkage, effectors, pose, options, &mut frames, 0, 0);
     let mut best = pose.clone();
     let mut best_report = report;
     let mut rng = SplitMix64::new(options.seed);
@@ -162,7 +175,7 @@ pub(super) fn attempts(
         if attempt > 0 {
             pose.clone_from(&best);
             perturb(linkage, pose, &mut rng);
-            report = IkReport::measure(linkage, effectors, pose, options, total, attempt);
+            report = measure(linkage, effectors, pose, options, &mut frames, total, attempt);
         }
         let mut history = vec![report.position_error];
         let mut iterations = 0;
@@ -171,7 +184,7 @@ pub(super) fn attempts(
             iterations += 1;
             total += 1;
             let before = report.position_error;
-            report = IkReport::measure(linkage, effectors, pose, options, total, attempt);
+            report = measure(linkage, effectors, pose, options, &mut frames, total, attempt);
             history.push(report.position_error);
             if report.position_error == before {
                 break;
@@ -193,6 +206,32 @@ pub(super) fn attempts(
     }
     pose.clone_from(&best);
     IkReport { iterations: total, ..best_report }
+}
+
+/// [`IkReport::measure`] with a reused forward-kinematics buffer.
+fn measure(
+    linkage: &Linkage,
+    effectors: &[Effector],
+    pose: &LinkagePose,
+    options: &SolveOptions,
+    frames: &mut Vec<Frame>,
+    iterations: usize,
+    restarts: usize,
+) -> IkReport {
+    linkage.frames_into(pose, frames);
+    let (mut pe, mut re) = (0.0_f64, 0.0_f64);
+    for e in effectors {
+        let (p, r) = e.error(frames);
+        pe = pe.max(p);
+        re = re.max(r);
+    }
+    IkReport {
+        reached: pe <= options.position_tolerance && re <= options.rotation_tolerance,
+        position_error: pe,
+        rotation_error: re,
+        iterations,
+        restarts,
+    }
 }
 
 /// Whether the effector's target is no farther from its chain's root joint

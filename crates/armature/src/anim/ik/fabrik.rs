@@ -40,15 +40,49 @@ use super::{SolveOptions, Solver};
 use crate::error::RigError;
 use glam::{DQuat, DVec3};
 
-/// FABRIK (Aristidou & Lasenby 2011) on a single chain; see the
-/// [module docs](self) for the passes, the conversion to joint rotations
-/// and how limits are applied.
+/// FABRIK (Aristidou & Lasenby 2011) on a single chain; the passes, the
+/// conversion to joint rotations and how limits are applied are under
+/// *Method* below.
 ///
 /// Only the target position is used: for a [`super::Target::Frame`] the
 /// orientation is not aligned and the report ([`IkReport::measure`]) says
 /// how far it is off. An unreachable target
 /// leaves the chain straight toward it (as far as the limits allow),
 /// `reached: false`.
+///
+/// # Method
+///
+/// The chain is the path from the linkage root to the effector's link; its
+/// points are the joint positions and, last, the effector point; the bone
+/// lengths are the distances between consecutive points (the links'
+/// offsets and the effector's point), which a pose cannot change. One
+/// iteration:
+///
+/// 1. **Positions.** An unreachable target (farther from the root joint than
+///    the bones' total length) straightens the chain toward it. Otherwise
+///    the forward pass puts the end on the target and walks to the root,
+///    each point moved along the line to its successor to the bone's length
+///    from it; the backward pass puts the root joint back and walks to the
+///    end the same way.
+/// 2. **Joint rotations.** From the root down, each joint turns so that the
+///    next point of the chain, where the joints above put it, points at
+///    the position FABRIK gave it: a ball by the shortest rotation, then
+///    projected into its [`crate::anim::BallSocket`]; a hinge about its
+///    axis only (both directions projected onto its plane), then clamped to
+///    its range; a fixed joint not at all. The pose is thus always a valid
+///    [`LinkagePose`] inside the limits.
+/// 3. **Iterate.** The points for the next iteration are those of the pose
+///    found (forward kinematics), so a limit, a hinge that could not follow
+///    a point off its plane or a fixed joint is corrected by the next
+///    passes. An attempt stops when the effector is within tolerance, after
+///    `max_iterations` iterations, when an iteration no longer changes the
+///    effector's error, or when it has stalled (20 iterations without
+///    bringing the error below 95 % of what it was); up to `restarts`
+///    further attempts start from the best pose so far, perturbed (seeded
+///    by `seed`), as for [`super::Ccd`].
+///
+/// Trees (several effectors sharing a sub-base, the paper's centroid
+/// scheme) are not supported: a solve takes exactly one effector.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Fabrik;
 
