@@ -10,6 +10,7 @@ pub mod collide;
 pub mod curve;
 pub mod ik;
 pub mod ik_analytic;
+pub mod ik_chains;
 pub mod sim;
 pub mod surface;
 pub mod tess;
@@ -33,6 +34,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "anim", build: anim::cases },
     Area { name: "ik", build: ik::cases },
     Area { name: "ik-analytic", build: ik_analytic::cases },
+    Area { name: "ik-chains", build: ik_chains::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.
