@@ -661,6 +661,7 @@ impl Dls {
             }
         }
         let mut best_cost = f64::INFINITY;
+        let mut best_reached = false;
         let mut iterations = 0;
         let mut restarts = 0;
         let mut rng = SplitMix64::new(options.seed);
@@ -671,8 +672,11 @@ impl Dls {
         loop {
             let a = self.attempt(ws, linkage, effectors, &mut current, options, reach);
             iterations += a.iterations;
-            if a.cost < best_cost {
+            // A reached pose beats any that is not (its weighted error can
+            // still be larger: two errors under tolerance against one over).
+            if !best_reached && (a.reached || a.cost < best_cost) {
                 best_cost = a.cost;
+                best_reached = a.reached;
                 ws.best.angles.copy_from_slice(&current.angles);
                 ws.best.rotations.copy_from_slice(&current.rotations);
             }
