@@ -86,7 +86,7 @@ pub(crate) struct Character {
     pub root_motion: Vec<Option<RootMotion>>,
 }
 
-fn rig_error(path: &Path) -> impl Fn(armature::RigError) -> CliError + '_ {
+pub(crate) fn rig_error(path: &Path) -> impl Fn(armature::RigError) -> CliError + '_ {
     move |e| CliError::Rig { path: path.to_owned(), message: e.to_string() }
 }
 

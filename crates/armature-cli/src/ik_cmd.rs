@@ -9,7 +9,7 @@
 //! as a clip and a cup at each target; `--png` draws a film strip of the
 //! reach.
 
-use crate::anim_cmd::{self, Character, Skinning};
+use crate::anim_cmd::{self, rig_error, Character, Skinning};
 use crate::error::CliError;
 use crate::export;
 use crate::render::{self, Part, RenderOptions};
@@ -45,10 +45,6 @@ pub(crate) struct IkArgs {
     /// Replace an existing `.bin` beside a `.gltf` OUT.
     #[arg(long)]
     pub force: bool,
-}
-
-fn rig_error(path: &Path) -> impl Fn(armature::RigError) -> CliError + '_ {
-    move |e| CliError::Rig { path: path.to_owned(), message: e.to_string() }
 }
 
 /// The scene of `args` and the name of its source.

@@ -116,6 +116,7 @@ fn bad_scenes_exit_2_naming_the_field() {
         (r#"{"effectors": [{"joint": "hand_r", "target": [0, 1, 0], "weight": 0}]}"#, "effectors"),
         (r#"{"solver": "newton"}"#, "solver"),
         (r#"{"frames": 0}"#, "frames"),
+        (r#"{"frames": 10000, "max_iterations": 100000}"#, "max_iterations"),
     ];
     for (k, (json, field)) in cases.iter().enumerate() {
         let path = dir.join(format!("bad{k}.json"));

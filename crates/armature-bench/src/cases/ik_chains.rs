@@ -44,23 +44,6 @@ fn twenty_balls(rng: &mut SplitMix64) -> Result<(Linkage, Effector), armature::R
     Ok((linkage, Effector::new(19, DVec3::X * 0.08, Target::Position(DVec3::ZERO))))
 }
 
-fn random_pose(linkage: &Linkage, rng: &mut SplitMix64, spread: f64) -> LinkagePose {
-    let mut pose = LinkagePose::zero(linkage.len());
-    for (i, l) in linkage.links().iter().enumerate() {
-        match l.dof {
-            Dof::Fixed => {}
-            Dof::Hinge { min, max, .. } => {
-                pose.angles[i] = rng.f64_in(min.max(-spread), max.min(spread));
-            }
-            Dof::Ball(_) => {
-                let axis = random_axis(rng);
-                pose.rotations[i] = DQuat::from_axis_angle(axis, rng.f64_in(0.0, spread));
-            }
-        }
-    }
-    pose
-}
-
 /// The CCD and FABRIK cases on the two chains.
 ///
 /// # Errors
@@ -83,7 +66,7 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     {
         let effectors: Vec<Effector> = (0..targets)
             .map(|_| {
-                let goal = random_pose(&linkage, &mut rng, spread);
+                let goal = LinkagePose::random(&linkage, &mut rng, spread);
                 let t = tip.frame(&linkage.frames(&goal)).position;
                 Effector { target: Target::Position(t), ..tip }
             })

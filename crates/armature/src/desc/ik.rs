@@ -33,7 +33,7 @@
 //! | `solver` | `dls` (damped least squares, any tree, position and orientation), `ccd`, `fabrik`, or `approach` (Chapter 21's `IKapproach`, one small step per frame) | `dls` |
 //! | `tolerance` | position tolerance, metres | 1e-4 |
 //! | `rotation_tolerance` | orientation tolerance, radians | 1e-3 |
-//! | `max_iterations` | iteration cap per solve | 200 |
+//! | `max_iterations` | iteration cap per solve; `(frames + restarts) × max_iterations × joints` may be at most 2²⁸, so a scene's time is bounded before it runs | 200 |
 //! | `restarts` | further attempts from perturbed starts when a solve stalls (the last frame only: a restart mid-reach would jump) | 8 |
 //! | `frames` | frames of the reach: each effector's target moves from where the effector starts to its target along a straight line (smoothstep in time), each frame solved from the last — Chapter 21's motion path; 1 solves once | 48 |
 //! | `fps` | frames per second of the baked clip | 30 |
@@ -437,6 +437,19 @@ impl IkDescription {
         if !(1..=10_000).contains(&self.frames) {
             return Err(value("frames", "in 1..=10000", self.frames));
         }
+        // The work a reach may ask for: every frame may run its full
+        // iteration cap (the last frame once per restart too), each
+        // iteration touching every link.
+        let work = (self.frames as u64 + options.restarts as u64)
+            * options.max_iterations as u64
+            * linkage.len() as u64;
+        if work > MAX_WORK {
+            return Err(value(
+                "max_iterations",
+                "small enough that (frames + restarts) × max_iterations × joints ≤ 2^28",
+                work,
+            ));
+        }
         if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
             return Err(value("fps", "in (0, 1000]", self.fps));
         }
@@ -453,6 +466,10 @@ impl IkDescription {
         })
     }
 }
+
+/// The most link-iterations a scene may ask for: `(frames + restarts) ×
+/// max_iterations × joints`.
+const MAX_WORK: u64 = 1 << 28;
 
 /// `smoothstep(s) = 3s² − 2s³`.
 fn smoothstep(s: f64) -> f64 {

@@ -14,6 +14,7 @@
 //! torques), and the zero pose stands straight up along `z`.
 
 use super::linkage::{Dof, Effector, Frame, Link, Linkage, LinkagePose, Target};
+use super::PlanarChain;
 use crate::error::RigError;
 use crate::validate;
 use glam::DVec3;
@@ -66,31 +67,19 @@ pub fn iiwa14_flange(target: Target) -> Effector {
 /// A planar arm: `joints` hinges about `z`, each `length` metres along `x`
 /// from the one before (the first at the origin), each limited to
 /// `±limit` radians; the tip is `(length, 0, 0)` on the last link
-/// ([`planar_tip`]).
+/// ([`planar_tip`]): a [`PlanarChain`] of equal bones.
 ///
 /// # Errors
 /// [`RigError::Parameter`] for no joints, a length or limit that is not
 /// positive and finite.
 pub fn planar(joints: usize, length: f64, limit: f64) -> Result<Linkage, RigError> {
-    if joints == 0 {
-        return validate::count("planar arm joints", "at least 1", joints);
-    }
-    let length = validate::positive("planar arm link length", length)?;
+    validate::count_in("planar arm joints", "in 1..=65536", joints, 1..=MAX_PLANAR_JOINTS)?;
     let limit = validate::positive("planar arm joint limit", limit)?;
-    let links = (0..joints)
-        .map(|j| {
-            let (parent, offset) =
-                if j == 0 { (None, DVec3::ZERO) } else { (Some(j - 1), DVec3::X * length) };
-            Link::new(
-                format!("j{j}"),
-                parent,
-                offset,
-                Dof::Hinge { axis: DVec3::Z, min: -limit, max: limit },
-            )
-        })
-        .collect();
-    Linkage::new(links, Frame::IDENTITY)
+    Ok(PlanarChain::new(&vec![length; joints], -limit, limit)?.linkage().clone())
 }
+
+/// The most joints [`planar`] builds (the skeleton joint cap's default).
+const MAX_PLANAR_JOINTS: usize = 1 << 16;
 
 /// An effector at the tip of a [`planar`] arm of `joints` links of
 /// `length` reaching for `target`.

@@ -166,7 +166,7 @@ pub(super) fn attempts(
     let reachable = effectors.iter().all(|e| within_reach(linkage, e));
     let restarts = if reachable { options.restarts } else { 0 };
     let mut frames = Vec::with_capacity(linkage.len());
-    let mut report = measure(linkage, effectors, pose, options, &mut frames, 0, 0);
+    let mut report = IkReport::measure_into(linkage, effectors, pose, options, &mut frames, 0, 0);
     let mut best = pose.clone();
     let mut best_report = report;
     let mut rng = SplitMix64::new(options.seed);
@@ -175,7 +175,15 @@ pub(super) fn attempts(
         if attempt > 0 {
             pose.clone_from(&best);
             perturb(linkage, pose, &mut rng);
-            report = measure(linkage, effectors, pose, options, &mut frames, total, attempt);
+            report = IkReport::measure_into(
+                linkage,
+                effectors,
+                pose,
+                options,
+                &mut frames,
+                total,
+                attempt,
+            );
         }
         let mut history = vec![report.position_error];
         let mut iterations = 0;
@@ -184,7 +192,15 @@ pub(super) fn attempts(
             iterations += 1;
             total += 1;
             let before = report.position_error;
-            report = measure(linkage, effectors, pose, options, &mut frames, total, attempt);
+            report = IkReport::measure_into(
+                linkage,
+                effectors,
+                pose,
+                options,
+                &mut frames,
+                total,
+                attempt,
+            );
             history.push(report.position_error);
             if report.position_error == before {
                 break;
@@ -206,32 +222,6 @@ pub(super) fn attempts(
     }
     pose.clone_from(&best);
     IkReport { iterations: total, ..best_report }
-}
-
-/// [`IkReport::measure`] with a reused forward-kinematics buffer.
-fn measure(
-    linkage: &Linkage,
-    effectors: &[Effector],
-    pose: &LinkagePose,
-    options: &SolveOptions,
-    frames: &mut Vec<Frame>,
-    iterations: usize,
-    restarts: usize,
-) -> IkReport {
-    linkage.frames_into(pose, frames);
-    let (mut pe, mut re) = (0.0_f64, 0.0_f64);
-    for e in effectors {
-        let (p, r) = e.error(frames);
-        pe = pe.max(p);
-        re = re.max(r);
-    }
-    IkReport {
-        reached: pe <= options.position_tolerance && re <= options.rotation_tolerance,
-        position_error: pe,
-        rotation_error: re,
-        iterations,
-        restarts,
-    }
 }
 
 /// Whether the effector's target is no farther from its chain's root joint

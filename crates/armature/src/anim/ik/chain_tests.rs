@@ -11,26 +11,6 @@ fn random_axis(rng: &mut SplitMix64) -> DVec3 {
         .normalize_or(DVec3::Y)
 }
 
-/// A random pose inside the limits, hinges within `spread` of zero, balls
-/// turned by less than `spread`.
-fn random_pose(linkage: &Linkage, rng: &mut SplitMix64, spread: f64) -> LinkagePose {
-    let mut pose = LinkagePose::zero(linkage.len());
-    for (i, l) in linkage.links().iter().enumerate() {
-        match l.dof {
-            Dof::Fixed => {}
-            Dof::Hinge { min, max, .. } => {
-                pose.angles[i] = rng.f64_in(min.max(-spread), max.min(spread));
-            }
-            Dof::Ball(_) => {
-                let axis = random_axis(rng);
-                pose.rotations[i] = DQuat::from_axis_angle(axis, rng.f64_in(0.0, spread));
-            }
-        }
-    }
-    linkage.clamp(&mut pose);
-    pose
-}
-
 fn target_of(linkage: &Linkage, e: &Effector, pose: &LinkagePose) -> DVec3 {
     e.frame(&linkage.frames(pose)).position
 }
@@ -159,7 +139,7 @@ fn approach_decreases_every_call_and_converges_in_2d() {
     let linkage = chain.linkage();
     let (mut worst, mut total, mut bites) = (0, 0, 0);
     for _ in 0..40 {
-        let goal = random_pose(linkage, &mut rng, 1.0);
+        let goal = LinkagePose::random(linkage, &mut rng, 1.0);
         let e = chain.effector(DVec2::ZERO);
         let e = at(&e, target_of(linkage, &e, &goal));
         let (calls, bit) = approach_from_limits(linkage, &e, 200);
@@ -184,7 +164,7 @@ fn approach_decreases_every_call_and_converges_in_3d() {
     let mut rng = SplitMix64::new(6);
     let (mut worst, mut total, mut bites) = (0, 0, 0);
     for _ in 0..40 {
-        let goal = random_pose(&linkage, &mut rng, 1.0);
+        let goal = LinkagePose::random(&linkage, &mut rng, 1.0);
         let e = at(&e0, target_of(&linkage, &e0, &goal));
         let (calls, bit) = approach_from_limits(&linkage, &e, 50);
         worst = worst.max(calls);
@@ -235,7 +215,7 @@ fn solve_many(
     let mut reached = Vec::new();
     let rest = linkage.frames(&LinkagePose::zero(linkage.len()));
     for _ in 0..200 {
-        let goal = random_pose(linkage, rng, spread);
+        let goal = LinkagePose::random(linkage, rng, spread);
         let e = at(e0, target_of(linkage, e0, &goal));
         let mut pose = LinkagePose::zero(linkage.len());
         let report = solver.solve(linkage, &[e], &mut pose, &options).unwrap();
@@ -324,7 +304,7 @@ fn unreachable_targets_straighten_the_chain() {
             (chain.linkage(), &eh, DVec3::new(2.0, 1.0, 0.0), 0.3),
         ] {
             let e = at(e, t);
-            let mut pose = random_pose(linkage, &mut rng, spread);
+            let mut pose = LinkagePose::random(linkage, &mut rng, spread);
             let report = solver.solve(linkage, &[e], &mut pose, &options).unwrap();
             let s = straightness(linkage, &e, &pose, t);
             let reach: f64 = linkage.links().iter().skip(1).map(|l| l.offset.length()).sum::<f64>()
@@ -347,9 +327,9 @@ fn unreachable_targets_straighten_the_chain() {
 fn solvers_are_deterministic() {
     let (linkage, e0) = six_links();
     let mut rng = SplitMix64::new(3);
-    let goal = random_pose(&linkage, &mut rng, 1.0);
+    let goal = LinkagePose::random(&linkage, &mut rng, 1.0);
     let e = at(&e0, target_of(&linkage, &e0, &goal));
-    let start = random_pose(&linkage, &mut rng, 0.3);
+    let start = LinkagePose::random(&linkage, &mut rng, 0.3);
     let bits = |p: &LinkagePose| -> Vec<u64> {
         p.angles
             .iter()

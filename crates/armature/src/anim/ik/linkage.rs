@@ -10,6 +10,7 @@
 use crate::anim::skeleton::check_joint_count;
 use crate::anim::{swing_twist, twist_angle, BallSocket, JointLimit, Pose, Skeleton};
 use crate::error::RigError;
+use crate::rng::SplitMix64;
 use crate::validate;
 use glam::{DQuat, DVec3, Quat, Vec3};
 
@@ -139,6 +140,35 @@ impl LinkagePose {
     #[must_use]
     pub fn zero(links: usize) -> Self {
         Self { angles: vec![0.0; links], rotations: vec![DQuat::IDENTITY; links] }
+    }
+
+    /// A random pose inside `linkage`'s limits (seeded, so reproducible):
+    /// hinge angles uniform within `spread` of zero and their range, balls
+    /// turned about a random axis by less than `spread`, then clamped. The
+    /// way to make reachable targets (forward kinematics of a random pose)
+    /// for tests and benchmarks.
+    #[must_use]
+    pub fn random(linkage: &Linkage, rng: &mut SplitMix64, spread: f64) -> Self {
+        let mut pose = Self::zero(linkage.len());
+        for (i, l) in linkage.links().iter().enumerate() {
+            match l.dof {
+                Dof::Fixed => {}
+                Dof::Hinge { min, max, .. } => {
+                    pose.angles[i] = rng.f64_in(min.max(-spread), max.min(spread));
+                }
+                Dof::Ball(_) => {
+                    let axis = DVec3::new(
+                        rng.f64_in(-1.0, 1.0),
+                        rng.f64_in(-1.0, 1.0),
+                        rng.f64_in(-1.0, 1.0),
+                    )
+                    .normalize_or(DVec3::Y);
+                    pose.rotations[i] = DQuat::from_axis_angle(axis, rng.f64_in(0.0, spread));
+                }
+            }
+        }
+        linkage.clamp(&mut pose);
+        pose
     }
 }
 
@@ -640,10 +670,26 @@ impl IkReport {
         iterations: usize,
         restarts: usize,
     ) -> Self {
-        let frames = linkage.frames(pose);
+        let mut frames = Vec::with_capacity(linkage.len());
+        Self::measure_into(linkage, effectors, pose, options, &mut frames, iterations, restarts)
+    }
+
+    /// [`IkReport::measure`] with a reused forward-kinematics buffer (the
+    /// solvers' inner loops).
+    #[must_use]
+    pub fn measure_into(
+        linkage: &Linkage,
+        effectors: &[Effector],
+        pose: &LinkagePose,
+        options: &SolveOptions,
+        frames: &mut Vec<Frame>,
+        iterations: usize,
+        restarts: usize,
+    ) -> Self {
+        linkage.frames_into(pose, frames);
         let (mut pe, mut re) = (0.0_f64, 0.0_f64);
         for e in effectors {
-            let (p, r) = e.error(&frames);
+            let (p, r) = e.error(frames);
             pe = pe.max(p);
             re = re.max(r);
         }
