@@ -698,6 +698,14 @@ pub enum SimError {
         /// The compliance given, in m/N.
         value: f32,
     },
+    /// A texture map (a PNG of amplitudes and phases for harmonic water)
+    /// that cannot be decoded, has the wrong size or channel layout, or is
+    /// larger than the limits allow.
+    #[error("texture map: {what}")]
+    Texture {
+        /// What was wrong (`"expected 64 × 64 texels, got 32 × 32"`).
+        what: String,
+    },
     /// A surface or curve the simulation samples produced a non-finite point
     /// or could not be sampled.
     #[error("{what}")]

@@ -64,6 +64,7 @@ pub mod rope;
 pub mod self_collision;
 pub mod skin;
 pub mod solver;
+pub mod water;
 pub mod wind;
 
 pub use cloth::{Cloth, ClothOptions, Fabric, GridIndex, Mass};
