@@ -71,11 +71,12 @@ pub(crate) fn run(out: &Path) -> Result<(), CliError> {
     }
     crate::gallery_surfaces::write(out, &surfaces)?;
     let simulations = crate::gallery_sim::write(out)?;
+    let water = crate::gallery_water::write(out)?;
     let characters = crate::gallery_anim::write(out)?;
     let ik = crate::gallery_ik::write(out)?;
     crate::models::write_models(out)?;
     let sections =
-        crate::gallery_surfaces::index_section(&surfaces) + &simulations + &characters + &ik;
+        crate::gallery_surfaces::index_section(&surfaces) + &simulations + &water + &characters + &ik;
     write("index.html", &index_html(&entries, &sections))
 }
 
@@ -98,6 +99,7 @@ fn output_names(
         ]);
     }
     names.extend(crate::gallery_sim::output_names());
+    names.extend(crate::gallery_water::output_names());
     names.extend(crate::gallery_anim::output_names());
     names.extend(crate::gallery_ik::output_names());
     names.extend(crate::models::FILES.iter().map(|f| format!("models/{f}")));
@@ -701,7 +703,7 @@ fn index_html(entries: &[Entry], surfaces: &str) -> String {
 </head>
 <body>
 <h1>armature — gallery: curves</h1>
-<p class="lead"><a href="index.html#surfaces">Surfaces</a>, <a href="index.html#simulations">simulations</a>, <a href="index.html#characters">characters</a> and <a href="index.html#ik">inverse kinematics</a> below.</p>
+<p class="lead"><a href="index.html#surfaces">Surfaces</a>, <a href="index.html#simulations">simulations</a>, <a href="index.html#water">water</a>, <a href="index.html#characters">characters</a> and <a href="index.html#ik">inverse kinematics</a> below.</p>
 <p class="lead">Every curve technique of the library, drawn from the JSON description next to it
 (each one is a valid <code>curve</code> for <code>armature eval</code>). Knots are marked on the
 curves as hollow diamonds; the lower panels plot the basis functions over the domain, coloured

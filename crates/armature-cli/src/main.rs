@@ -35,6 +35,7 @@ mod gallery_anim;
 mod gallery_ik;
 mod gallery_sim;
 mod gallery_surfaces;
+mod gallery_water;
 mod ik_cmd;
 mod inspect;
 mod mesh_cmd;
@@ -44,6 +45,7 @@ mod progress;
 mod render;
 mod scene;
 mod sim_cmd;
+mod sim_water;
 
 /// The SVG plot builder, shared with the studio.
 use armature_plot::plot;
@@ -153,7 +155,12 @@ enum Command {
     /// roots, length, segments), with gravity, solver settings, thickness,
     /// colliders (plane, sphere, capsule, lathe, mesh), friction, wind,
     /// drags over time and self-collision; the format is documented in the
-    /// library's `armature::desc::sim`. The simulation is stepped once per
+    /// library's `armature::desc::sim`. Or `kind` = `water` with a `model`:
+    /// `ripples` (the height-field wave equation with pebbles, rain and
+    /// moving bodies), `harmonic` (per-vertex oscillation, from a PNG map),
+    /// `waves` (parallel and circular), `gerstner`, `ocean` (the FFT ocean,
+    /// a storm building) or `shallow` (shallow water over a bed: dam breaks,
+    /// beaches), documented in `armature::desc::water`. The simulation is stepped once per
     /// frame of 1/F s (the solver's substeps inside) for round(S·F) + 1
     /// frames, frame 0 the initial state. A `.glb` or `.gltf` OUT holds
     /// the frames as morph targets and a weights animation (cloth and skin

@@ -100,6 +100,7 @@ fn scenes() -> Vec<(&'static str, Scene)> {
         ("multi", multi),
         ("morph ripple", animated),
         ("morph shared", shared),
+        ("water", water_scene()),
         ("skinned", Scene::new().with_node(skinned("arm", 6))),
         (
             "skinned many",
@@ -109,6 +110,60 @@ fn scenes() -> Vec<(&'static str, Scene)> {
                 .with_node(Node::new("still", open_sphere_for_skins())),
         ),
     ]
+}
+
+/// Animated water as `armature sim` bakes it: a Gerstner swell and a
+/// pond of coupled oscillators with a pebble, each a [`WaterMesh`] grid
+/// recorded frame by frame into a morph-target animation.
+fn water_scene() -> Scene {
+    use armature::sim::water::{
+        Extent, Gerstner, GerstnerWave, Steepness, WaterField, WaterMesh, WaveGrid,
+        WaveGridOptions,
+    };
+    let extent = Extent::centered(5.0).unwrap();
+    let wave = GerstnerWave {
+        direction: [1.0, 0.3],
+        wavelength: 4.0,
+        amplitude: 0.3,
+        steepness: 0.8,
+        speed: None,
+        phase: 0.0,
+    };
+    let swell = Gerstner::new(extent, &[wave], Steepness::Refuse).unwrap();
+    let mut mesh = WaterMesh::new(33, 33).unwrap();
+    let mut swell_anim = io::MorphAnimation::new("swell");
+    for k in 0..20 {
+        let t = k as f32 / 10.0;
+        mesh.update(&swell.at(t));
+        swell_anim.push_frame(t, mesh.mesh());
+    }
+    mesh.update(&swell.at(0.0));
+    let swell_mesh = mesh.mesh().clone();
+    let options = WaveGridOptions {
+        cells: [40, 40],
+        spacing: 0.1,
+        origin: [-2.0, -2.0],
+        ..WaveGridOptions::DEFAULT
+    };
+    let mut pond = WaveGrid::new(&options).unwrap();
+    pond.disturb(0.0, 0.0, 0.3, -1.0).unwrap();
+    let mut grid = WaterMesh::new(40, 40).unwrap();
+    grid.update(&pond);
+    let pond_mesh = grid.mesh().clone();
+    let mut pond_anim = io::MorphAnimation::new("pond");
+    pond_anim.push_frame(0.0, &pond_mesh);
+    for k in 1..15 {
+        pond.step(1.0 / 15.0).unwrap();
+        grid.update(&pond);
+        pond_anim.push_frame(k as f32 / 15.0, grid.mesh());
+    }
+    Scene::new()
+        .with_node(Node::new("swell", swell_mesh).with_morph_animation(swell_anim))
+        .with_node(
+            Node::new("pond", pond_mesh)
+                .with_transform(Mat4::from_translation(Vec3::new(8.0, 0.0, 0.0)))
+                .with_morph_animation(pond_anim),
+        )
 }
 
 /// A skinned strip on a bent chain of `joints` joints (`UNSIGNED_SHORT`
