@@ -698,6 +698,18 @@ pub enum SimError {
         /// The compliance given, in m/N.
         value: f32,
     },
+    /// A field of one entry of a list (a wave of a set, a texel of a map)
+    /// out of its range; the field is named with its index
+    /// (`"waves[2].wavelength"`).
+    #[error("{field} must be {expected}, got {value}")]
+    Field {
+        /// The field, with the entry's index (`"waves[2].wavelength"`).
+        field: String,
+        /// What it must be.
+        expected: &'static str,
+        /// The value given, formatted.
+        value: String,
+    },
     /// A texture map (a PNG of amplitudes and phases for harmonic water)
     /// that cannot be decoded, has the wrong size or channel layout, or is
     /// larger than the limits allow.
