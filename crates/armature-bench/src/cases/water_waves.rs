@@ -25,11 +25,11 @@
 //!   cross product and normalisation (15) and the f64 round trip: **+21**.
 
 use crate::harness::{BenchError, Case, Config};
+use armature::rng::SplitMix64;
 use armature::sim::water::{
     CircularWave, Extent, Gerstner, GerstnerWave, Harmonic, HarmonicMap, ParallelWave, Steepness,
     WaterField, WaterMesh, WaveTrains,
 };
-use armature::rng::SplitMix64;
 use std::hint::black_box;
 
 const FLOPS_PARALLEL: f64 = 43.0;
@@ -50,9 +50,13 @@ fn trains(rng: &mut SplitMix64) -> Result<WaveTrains, BenchError> {
     let mut sea = WaveTrains::new(e);
     for _ in 0..8 {
         let a = rng.f32_in(0.0, std::f32::consts::TAU);
-        let w = ParallelWave::deep_water([a.cos(), a.sin()], rng.f32_in(2.0, 30.0), rng.f32_in(0.05, 0.4))
-            .and_then(|w| w.with_phase(rng.f32_in(0.0, 6.0)))
-            .map_err(setup("trains"))?;
+        let w = ParallelWave::deep_water(
+            [a.cos(), a.sin()],
+            rng.f32_in(2.0, 30.0),
+            rng.f32_in(0.05, 0.4),
+        )
+        .and_then(|w| w.with_phase(rng.f32_in(0.0, 6.0)))
+        .map_err(setup("trains"))?;
         sea.add_parallel(w).map_err(setup("trains"))?;
     }
     for _ in 0..16 {
@@ -75,12 +79,20 @@ fn gerstner(rng: &mut SplitMix64) -> Result<Gerstner, BenchError> {
     let waves: Vec<GerstnerWave> = (0..8)
         .map(|_| {
             let a = rng.f32_in(-0.8, 0.8);
-            GerstnerWave::new([a.cos(), a.sin()], rng.f32_in(4.0, 40.0), rng.f32_in(0.1, 0.6), rng.f32_in(0.3, 1.0))
+            GerstnerWave::new(
+                [a.cos(), a.sin()],
+                rng.f32_in(4.0, 40.0),
+                rng.f32_in(0.1, 0.6),
+                rng.f32_in(0.3, 1.0),
+            )
         })
         .collect();
     let g = Gerstner::new(e, &waves, Steepness::Clamp).map_err(setup("gerstner"))?;
     if g.steepness_sum() > 1.0 {
-        return Err(BenchError::Setup(format!("water-waves/gerstner: Σ QkA = {} > 1", g.steepness_sum())));
+        return Err(BenchError::Setup(format!(
+            "water-waves/gerstner: Σ QkA = {} > 1",
+            g.steepness_sum()
+        )));
     }
     Ok(g)
 }
@@ -96,23 +108,38 @@ fn harmonic(rng: &mut SplitMix64) -> Result<Harmonic, BenchError> {
 
 /// Every height within the bound at the points, and every vertex of a mesh
 /// update finite and within it.
-fn check<F: WaterField>(name: &str, f: &F, points: &[(f32, f32)], side: usize) -> Result<(), BenchError> {
+fn check<F: WaterField>(
+    name: &str,
+    f: &F,
+    points: &[(f32, f32)],
+    side: usize,
+) -> Result<(), BenchError> {
     let b = f.height_bound();
     for &(x, z) in points {
         let s = f.sample(x, z, T);
         if !(s.position.is_finite() && s.position.y.abs() <= b) {
-            return Err(BenchError::Setup(format!("water-waves/{name}: sample {s:?} at ({x}, {z}) past the bound {b}")));
+            return Err(BenchError::Setup(format!(
+                "water-waves/{name}: sample {s:?} at ({x}, {z}) past the bound {b}"
+            )));
         }
     }
     let mut mesh = WaterMesh::new(side, side).map_err(setup(name))?;
     mesh.update(&f.at(T));
     if let Some(p) = mesh.mesh().positions.iter().find(|p| !(p.is_finite() && p.y.abs() <= b)) {
-        return Err(BenchError::Setup(format!("water-waves/{name}: mesh vertex {p} past the bound {b}")));
+        return Err(BenchError::Setup(format!(
+            "water-waves/{name}: mesh vertex {p} past the bound {b}"
+        )));
     }
     Ok(())
 }
 
-fn sample_case<F: WaterField + 'static>(name: &str, note: String, f: F, points: Vec<(f32, f32)>, flops: f64) -> Case {
+fn sample_case<F: WaterField + 'static>(
+    name: &str,
+    note: String,
+    f: F,
+    points: Vec<(f32, f32)>,
+    flops: f64,
+) -> Case {
     let n = points.len();
     Case {
         name: format!("water-waves/{name} sample"),
@@ -132,11 +159,18 @@ fn sample_case<F: WaterField + 'static>(name: &str, note: String, f: F, points: 
     }
 }
 
-fn mesh_case<F: WaterField + 'static>(name: &str, f: F, side: usize, flops: f64) -> Result<Case, BenchError> {
+fn mesh_case<F: WaterField + 'static>(
+    name: &str,
+    f: F,
+    side: usize,
+    flops: f64,
+) -> Result<Case, BenchError> {
     let mut mesh = WaterMesh::new(side, side).map_err(setup(name))?;
     Ok(Case {
         name: format!("water-waves/{name} mesh 256x256"),
-        note: format!("WaterMesh::update of {side}×{side} vertices from {name}.at(t): ns per vertex"),
+        note: format!(
+            "WaterMesh::update of {side}×{side} vertices from {name}.at(t): ns per vertex"
+        ),
         evals: side * side,
         ours: Box::new(move || {
             mesh.update(&f.at(T));
@@ -156,7 +190,8 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     let mut rng = SplitMix64::new(2001);
     let n = cfg.n() / 10;
     let side = if cfg.quick { 64 } else { 256 };
-    let points: Vec<(f32, f32)> = (0..n).map(|_| (rng.f32_in(-50.0, 50.0), rng.f32_in(-50.0, 50.0))).collect();
+    let points: Vec<(f32, f32)> =
+        (0..n).map(|_| (rng.f32_in(-50.0, 50.0), rng.f32_in(-50.0, 50.0))).collect();
     let sea = trains(&mut rng)?;
     let g = gerstner(&mut rng)?;
     let h = harmonic(&mut rng)?;
@@ -170,7 +205,9 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
         .map(|w| {
             points
                 .iter()
-                .filter(|&&(x, z)| (x - w.center[0]).hypot(z - w.center[1]) < w.speed * (T - w.start))
+                .filter(|&&(x, z)| {
+                    (x - w.center[0]).hypot(z - w.center[1]) < w.speed * (T - w.start)
+                })
                 .count() as f64
                 / n as f64
         })

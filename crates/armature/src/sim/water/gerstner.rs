@@ -136,7 +136,11 @@ impl Gerstner {
     /// `.amplitude`, `.steepness`, `.speed` or `.phase`;
     /// with [`Steepness::Refuse`], [`SimError::Parameter`] naming
     /// `sum of steepness·k·amplitude` when it exceeds 1.
-    pub fn new(extent: Extent, waves: &[GerstnerWave], policy: Steepness) -> Result<Self, SimError> {
+    pub fn new(
+        extent: Extent,
+        waves: &[GerstnerWave],
+        policy: Steepness,
+    ) -> Result<Self, SimError> {
         extent.validate()?;
         let max = Limits::current().max_waves;
         Limits::check("max_waves", "waves", waves.len() as u64, max as u64)?;
@@ -156,8 +160,13 @@ impl Gerstner {
             }
             check(at, "phase", "finite", w.phase, w.phase.is_finite())?;
             let (k, om) = (w.k(), w.omega());
-            check(at, "wavelength", "long enough that k, ω and k·amplitude are finite f32", l,
-                k.is_finite() && om.is_finite() && (k * a).is_finite())?;
+            check(
+                at,
+                "wavelength",
+                "long enough that k, ω and k·amplitude are finite f32",
+                l,
+                k.is_finite() && om.is_finite() && (k * a).is_finite(),
+            )?;
             checked.push(w);
         }
         let sum = steepness_sum(&checked);

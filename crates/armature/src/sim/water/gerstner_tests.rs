@@ -42,7 +42,8 @@ fn min_det(g: &Gerstner, seed: u64, n: usize) -> f32 {
     let mut rng = SplitMix64::new(seed);
     let mut m = f32::INFINITY;
     for _ in 0..n {
-        let s = g.sample(rng.f32_in(-100.0, 100.0), rng.f32_in(-100.0, 100.0), rng.f32_in(0.0, 100.0));
+        let s =
+            g.sample(rng.f32_in(-100.0, 100.0), rng.f32_in(-100.0, 100.0), rng.f32_in(0.0, 100.0));
         m = m.min(det(&s));
     }
     m
@@ -57,7 +58,7 @@ fn no_loops_while_the_steepness_sum_is_at_most_one_and_loops_past_it() {
         let m = min_det(&g, seed + 100, 100_000);
         // det(I − M) ≥ (1 − Σ)² = 0.0025 for M's eigenvalues in [−Σ, Σ].
         eprintln!("seed {seed}: Σ QkA = 0.95, min det over 10⁵ samples {m:.4} (bound 0.0025)");
-        assert!(m > 0.0 && m >= 0.0025 - 1e-4, "{m}");
+        assert!(m >= 0.0025 - 1e-4, "{m}");
     }
     // Exactly one (clamped from above): det ≥ 0 up to rounding.
     let g = Gerstner::new(extent(), &random_set(9, 1.3), Steepness::Clamp).unwrap();
@@ -65,6 +66,13 @@ fn no_loops_while_the_steepness_sum_is_at_most_one_and_loops_past_it() {
     let m = min_det(&g, 7, 100_000);
     eprintln!("Σ QkA = {}: min det {m:.2e}", g.steepness_sum());
     assert!(m >= -1e-5, "{m}");
+    // One wave at Q k A = 1: det = 1 − cos θ touches 0 at every crest.
+    let w = GerstnerWave::new([0.6, 0.8], TAU as f32, 1.0, 1.0);
+    let g = Gerstner::new(extent(), &[w, GerstnerWave { amplitude: 0.0, ..w }], Steepness::Refuse)
+        .unwrap();
+    let m = min_det(&g, 3, 100_000);
+    eprintln!("one wave at Σ QkA = {}: min det {m:.2e}", g.steepness_sum());
+    assert!((-1e-6..1e-3).contains(&m), "{m}");
     // Over-steep, built without the check: the surface folds over somewhere.
     let g = Gerstner::unchecked(extent(), &random_set_n(9, 1.6, 2, 0.2));
     let m = min_det(&g, 7, 100_000);
@@ -82,7 +90,9 @@ fn refuse_errs_and_clamp_clamps_and_reports() {
     let e = Gerstner::new(extent(), &v, Steepness::Refuse).unwrap_err();
     eprintln!("{e}");
     assert!(matches!(&e, SimError::Parameter(p) if p.name() == "sum of steepness·k·amplitude"));
-    assert!(matches!(&e, SimError::Parameter(ParameterError::Scalar { value, .. }) if (value - 1.25).abs() < 1e-5));
+    assert!(
+        matches!(&e, SimError::Parameter(ParameterError::Scalar { value, .. }) if (value - 1.25).abs() < 1e-5)
+    );
     let g = Gerstner::new(extent(), &v, Steepness::Clamp).unwrap();
     let f = g.clamped().unwrap();
     eprintln!("clamp factor {f} (1/1.25 = 0.8), sum {}", g.steepness_sum());
@@ -177,7 +187,12 @@ fn bad_waves_are_named_and_counts_limited() {
         assert!(matches!(err, SimError::Limit(l) if l.limit == "max_waves"));
     });
     // A given speed sets ω = k c; none is deep water.
-    let g = Gerstner::new(extent(), &[GerstnerWave { speed: Some(2.0), ..good }, good], Steepness::Refuse).unwrap();
+    let g = Gerstner::new(
+        extent(),
+        &[GerstnerWave { speed: Some(2.0), ..good }, good],
+        Steepness::Refuse,
+    )
+    .unwrap();
     let k = g.waves()[0].k();
     assert!((g.waves()[0].omega() - 2.0 * k).abs() < 1e-6);
     assert!((g.waves()[1].omega() - (GRAVITY * k).sqrt()).abs() < 1e-6);

@@ -56,7 +56,12 @@ impl HarmonicMap {
     /// [`SimError::Parameter`] for a zero side or slices of the wrong
     /// length; [`SimError::Limit`] past [`Limits::max_vertices`] texels;
     /// [`SimError::Field`] naming `texels[i].amplitude` or `texels[i].phase`.
-    pub fn from_texels(width: usize, height: usize, amplitude: &[f32], phase: &[f32]) -> Result<Self, SimError> {
+    pub fn from_texels(
+        width: usize,
+        height: usize,
+        amplitude: &[f32],
+        phase: &[f32],
+    ) -> Result<Self, SimError> {
         for (name, n) in [("width", width), ("height", height)] {
             if n == 0 {
                 return Err(ParameterError::Count { name, expected: "at least 1", value: n }.into());
@@ -78,7 +83,13 @@ impl HarmonicMap {
         let mut texels = Vec::with_capacity(n);
         let mut max = 0.0f32;
         for (i, (&a, &p)) in amplitude.iter().zip(phase).enumerate() {
-            check(Some(("texels", i)), "amplitude", "non-negative and finite", a, a.is_finite() && a >= 0.0)?;
+            check(
+                Some(("texels", i)),
+                "amplitude",
+                "non-negative and finite",
+                a,
+                a.is_finite() && a >= 0.0,
+            )?;
             check(Some(("texels", i)), "phase", "finite", p, p.is_finite())?;
             let (s, c) = f64::from(p).sin_cos();
             texels.push([(f64::from(a) * c) as f32, (f64::from(a) * s) as f32]);
@@ -112,21 +123,39 @@ impl HarmonicMap {
     /// As [`HarmonicMap::from_png`], and [`SimError::Texture`] when the
     /// image has another size.
     #[cfg(feature = "io")]
-    pub fn from_png_sized(bytes: &[u8], max_amplitude: f32, width: usize, height: usize) -> Result<Self, SimError> {
+    pub fn from_png_sized(
+        bytes: &[u8],
+        max_amplitude: f32,
+        width: usize,
+        height: usize,
+    ) -> Result<Self, SimError> {
         Self::read_png(bytes, max_amplitude, Some((width, height)))
     }
 
     #[cfg(feature = "io")]
-    fn read_png(bytes: &[u8], max_amplitude: f32, expect: Option<(usize, usize)>) -> Result<Self, SimError> {
+    fn read_png(
+        bytes: &[u8],
+        max_amplitude: f32,
+        expect: Option<(usize, usize)>,
+    ) -> Result<Self, SimError> {
         use png::{BitDepth, ColorType};
         let tex = |what: String| SimError::Texture { what };
-        check(None, "max_amplitude", "non-negative and finite", max_amplitude,
-            max_amplitude.is_finite() && max_amplitude >= 0.0)?;
+        check(
+            None,
+            "max_amplitude",
+            "non-negative and finite",
+            max_amplitude,
+            max_amplitude.is_finite() && max_amplitude >= 0.0,
+        )?;
         let limits = Limits::current();
         let budget = usize::try_from(limits.max_decoded_bytes).unwrap_or(usize::MAX);
-        let mut decoder = png::Decoder::new_with_limits(std::io::Cursor::new(bytes), png::Limits { bytes: budget });
+        let mut decoder = png::Decoder::new_with_limits(
+            std::io::Cursor::new(bytes),
+            png::Limits { bytes: budget },
+        );
         decoder.set_transformations(png::Transformations::IDENTITY);
-        let mut reader = decoder.read_info().map_err(|e| tex(format!("not a readable PNG: {e}")))?;
+        let mut reader =
+            decoder.read_info().map_err(|e| tex(format!("not a readable PNG: {e}")))?;
         let (w, h) = {
             let info = reader.info();
             (info.width as usize, info.height as usize)
@@ -138,7 +167,10 @@ impl HarmonicMap {
         }
         let n = (w as u64).saturating_mul(h as u64);
         if n > limits.max_vertices as u64 {
-            return Err(tex(format!("{w} × {h} texels exceed the limit max_vertices = {}", limits.max_vertices)));
+            return Err(tex(format!(
+                "{w} × {h} texels exceed the limit max_vertices = {}",
+                limits.max_vertices
+            )));
         }
         let (color, depth) = reader.output_color_type();
         let channels = match color {
@@ -146,21 +178,32 @@ impl HarmonicMap {
             ColorType::GrayscaleAlpha => 2,
             ColorType::Rgb => 3,
             ColorType::Rgba => 4,
-            ColorType::Indexed => return Err(tex("found a palette (indexed) image; expected gray, gray+alpha, RGB or RGBA".into())),
+            ColorType::Indexed => {
+                return Err(tex(
+                    "found a palette (indexed) image; expected gray, gray+alpha, RGB or RGBA"
+                        .into(),
+                ))
+            }
         };
         let bytes_per = match depth {
             BitDepth::Eight => 1,
             BitDepth::Sixteen => 2,
-            other => return Err(tex(format!("found {other:?}-bit samples; expected 8- or 16-bit"))),
+            other => {
+                return Err(tex(format!("found {other:?}-bit samples; expected 8- or 16-bit")))
+            }
         };
         let size = reader
             .output_buffer_size()
             .ok_or_else(|| tex(format!("{w} × {h} texels do not fit in memory")))?;
         if size as u64 > limits.max_decoded_bytes {
-            return Err(tex(format!("{size} decoded bytes exceed the limit max_decoded_bytes = {}", limits.max_decoded_bytes)));
+            return Err(tex(format!(
+                "{size} decoded bytes exceed the limit max_decoded_bytes = {}",
+                limits.max_decoded_bytes
+            )));
         }
         let mut buf = vec![0u8; size];
-        let frame = reader.next_frame(&mut buf).map_err(|e| tex(format!("corrupt PNG data: {e}")))?;
+        let frame =
+            reader.next_frame(&mut buf).map_err(|e| tex(format!("corrupt PNG data: {e}")))?;
         let line = frame.line_size;
         let full = if bytes_per == 1 { 255.0 } else { 65535.0 };
         let sample = |row: &[u8], i: usize, ch: usize| -> f64 {
@@ -195,7 +238,11 @@ impl HarmonicMap {
         for &[re, im] in &self.texels {
             let (re, im) = (f64::from(re), f64::from(im));
             let a = re.hypot(im);
-            let r = if max_amplitude > 0.0 { (a / f64::from(max_amplitude)).clamp(0.0, 1.0) } else { 0.0 };
+            let r = if max_amplitude > 0.0 {
+                (a / f64::from(max_amplitude)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let p = im.atan2(re).rem_euclid(TAU);
             let g = ((p / TAU * 256.0).round() as u32 % 256) as u8;
             data.extend_from_slice(&[(r * 255.0).round() as u8, g, 0]);
@@ -341,9 +388,19 @@ impl Harmonic {
     ) -> Result<Self, SimError> {
         extent.validate()?;
         check_omega(omega)?;
-        check(None, "max_amplitude", "non-negative and finite", max_amplitude,
-            max_amplitude.is_finite() && max_amplitude >= 0.0)?;
-        Ok(Self { extent, omega, source: Source::Fn { f: Arc::new(f), max: max_amplitude }, bound: max_amplitude })
+        check(
+            None,
+            "max_amplitude",
+            "non-negative and finite",
+            max_amplitude,
+            max_amplitude.is_finite() && max_amplitude >= 0.0,
+        )?;
+        Ok(Self {
+            extent,
+            omega,
+            source: Source::Fn { f: Arc::new(f), max: max_amplitude },
+            bound: max_amplitude,
+        })
     }
 
     /// The angular frequency `ω` (rad/s).
@@ -359,7 +416,12 @@ impl Harmonic {
     }
 
     /// The complex amplitude of the function source at `(x, z)`.
-    fn fn_complex(f: &(dyn Fn(f32, f32) -> (f32, f32) + Send + Sync), max: f32, x: f32, z: f32) -> [f32; 2] {
+    fn fn_complex(
+        f: &(dyn Fn(f32, f32) -> (f32, f32) + Send + Sync),
+        max: f32,
+        x: f32,
+        z: f32,
+    ) -> [f32; 2] {
         let (a, p) = f(x, z);
         let a = if a.is_finite() { a.clamp(0.0, max) } else { 0.0 };
         let p = if p.is_finite() { p } else { 0.0 };

@@ -47,15 +47,19 @@ fn every_vertex_has_the_period_two_pi_over_omega() {
             }
         }
     }
-    eprintln!("h(t + 2π/ω) − h(t): worst {worst:.2e}, at most {:.0}% of the rounding tolerance", 100.0 * worst_ratio);
+    eprintln!("h(t + 2π/ω) − h(t): worst {worst:.2e} (at t = 1e5, where t + P drifts by an f32 ulp), at most {:.2}% of the rounding tolerance", 100.0 * worst_ratio);
 }
 
 #[test]
 fn the_map_interpolates_complex_amplitudes_without_a_phase_seam() {
     // Phases just either side of 2π: the blend is phase ≈ 0, not π.
-    let m = HarmonicMap::from_texels(2, 1, &[1.0, 1.0], &[0.05, std::f32::consts::TAU - 0.05]).unwrap();
+    let m =
+        HarmonicMap::from_texels(2, 1, &[1.0, 1.0], &[0.05, std::f32::consts::TAU - 0.05]).unwrap();
     let (a, p) = m.lookup(0.5, 0.5);
-    eprintln!("midpoint of phases 0.05 and 2π − 0.05: amplitude {a} (cos 0.05 = {}), phase {p}", 0.05f32.cos());
+    eprintln!(
+        "midpoint of phases 0.05 and 2π − 0.05: amplitude {a} (cos 0.05 = {}), phase {p}",
+        0.05f32.cos()
+    );
     assert!((a - 0.05f32.cos()).abs() < 1e-6);
     assert!(phase_gap(f64::from(p), 0.0) < 1e-6);
     // Texel centres read back exactly (to f32), and the border is clamped.
@@ -144,7 +148,8 @@ fn from_fn_clamps_amplitudes_and_zeroes_non_finite_values() {
     let sea = Harmonic::from_map(extent(), 3.0, map.clone()).unwrap();
     assert_eq!(sea.height_bound(), map.max_amplitude());
     for _ in 0..20_000 {
-        let s = sea.sample(rng.f32_in(-10.0, 20.0), rng.f32_in(-5.0, 15.0), rng.f32_in(-100.0, 100.0));
+        let s =
+            sea.sample(rng.f32_in(-10.0, 20.0), rng.f32_in(-5.0, 15.0), rng.f32_in(-100.0, 100.0));
         assert!(s.position.y.abs() <= sea.height_bound() && s.d_x.is_finite());
     }
 }
@@ -211,7 +216,9 @@ mod png_maps {
                 }
             }
         }
-        eprintln!("8-bit round trip: amplitude error {wa:.2e} (≤ 1/510), phase error {wp:.2e} (≤ π/256)");
+        eprintln!(
+            "8-bit round trip: amplitude error {wa:.2e} (≤ 1/510), phase error {wp:.2e} (≤ π/256)"
+        );
         assert!(wa <= 1.0 / 510.0 + 1e-5);
         assert!(wp <= std::f64::consts::PI / 256.0 + 1e-4);
         // A 16-bit RGBA file with known samples reads exactly.

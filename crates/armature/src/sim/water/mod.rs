@@ -49,7 +49,7 @@
 //! the shallow-water state, which is `f64`: its oracles (a lake at rest
 //! stays at rest to 1e-10, volume to round-off) need it.
 //!
-//! ```ignore
+//! ```
 //! use armature::sim::water::{ParallelWave, WaterField, WaterMesh, WaveTrains, Extent};
 //! let extent = Extent::new([-10.0, 10.0], [-10.0, 10.0])?;
 //! let mut sea = WaveTrains::new(extent);

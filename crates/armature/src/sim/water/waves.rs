@@ -199,7 +199,13 @@ impl Envelope {
     fn validate(&self, index: Option<(&str, usize)>) -> Result<(), SimError> {
         if let Self::Ramp { start, end, from, to } = *self {
             check(index, "envelope.start", "finite", start, start.is_finite())?;
-            check(index, "envelope.end", "finite and at least start", end, end.is_finite() && end >= start)?;
+            check(
+                index,
+                "envelope.end",
+                "finite and at least start",
+                end,
+                end.is_finite() && end >= start,
+            )?;
             check(index, "envelope.from", "in [0, 1]", from, (0.0..=1.0).contains(&from))?;
             check(index, "envelope.to", "in [0, 1]", to, (0.0..=1.0).contains(&to))?;
         }
@@ -259,8 +265,18 @@ impl ParallelWave {
     ///
     /// # Errors
     /// As [`ParallelWave::new`].
-    pub fn deep_water(direction: [f32; 2], wavelength: f32, amplitude: f32) -> Result<Self, SimError> {
-        check(None, "wavelength", "positive and finite", wavelength, wavelength.is_finite() && wavelength > 0.0)?;
+    pub fn deep_water(
+        direction: [f32; 2],
+        wavelength: f32,
+        amplitude: f32,
+    ) -> Result<Self, SimError> {
+        check(
+            None,
+            "wavelength",
+            "positive and finite",
+            wavelength,
+            wavelength.is_finite() && wavelength > 0.0,
+        )?;
         let k = TAU / f64::from(wavelength);
         let c = (f64::from(GRAVITY) / k).sqrt() as f32;
         Self::new(direction, wavelength, amplitude, c)
@@ -279,7 +295,13 @@ impl ParallelWave {
         amplitude: f32,
         depth: f32,
     ) -> Result<Self, SimError> {
-        check(None, "wavelength", "positive and finite", wavelength, wavelength.is_finite() && wavelength > 0.0)?;
+        check(
+            None,
+            "wavelength",
+            "positive and finite",
+            wavelength,
+            wavelength.is_finite() && wavelength > 0.0,
+        )?;
         check(None, "depth", "positive and finite", depth, depth.is_finite() && depth > 0.0)?;
         let k = TAU / f64::from(wavelength);
         let kd = k * f64::from(depth);
@@ -341,8 +363,13 @@ impl ParallelWave {
         check(index, "phase", "finite", self.phase, self.phase.is_finite())?;
         self.envelope.validate(index)?;
         let k = TAU / f64::from(w);
-        check(index, "wavelength", "long enough that k = 2π/λ and ω = k c are finite f32", w,
-            (k as f32).is_finite() && ((k * f64::from(c)) as f32).is_finite())?;
+        check(
+            index,
+            "wavelength",
+            "long enough that k = 2π/λ and ω = k c are finite f32",
+            w,
+            (k as f32).is_finite() && ((k * f64::from(c)) as f32).is_finite(),
+        )?;
         Ok(self)
     }
 }
@@ -434,7 +461,13 @@ impl CircularWave {
             check(index, name, "positive and finite", v, v.is_finite() && v > 0.0)?;
         }
         let k = (TAU / f64::from(self.wavelength)) as f32;
-        check(index, "wavelength", "long enough that k = 2π/λ is a finite f32", self.wavelength, k.is_finite())?;
+        check(
+            index,
+            "wavelength",
+            "long enough that k = 2π/λ is a finite f32",
+            self.wavelength,
+            k.is_finite(),
+        )?;
         Ok(())
     }
 }
@@ -554,7 +587,12 @@ impl WaveTrains {
     ///
     /// # Errors
     /// As [`WaveTrains::add_circular`].
-    pub fn spawn_circular(&mut self, point: [f32; 2], time: f32, strength: f32) -> Result<(), SimError> {
+    pub fn spawn_circular(
+        &mut self,
+        point: [f32; 2],
+        time: f32,
+        strength: f32,
+    ) -> Result<(), SimError> {
         let r = self.ripple;
         self.add_circular(CircularWave {
             center: point,
@@ -654,7 +692,8 @@ impl WaveTrains {
     fn eval<const SLOPE: bool>(&self, x: f32, z: f32, t: f32) -> (f32, f32, f32) {
         let (mut h, mut hx, mut hz) = (0.0f32, 0.0f32, 0.0f32);
         for (w, &(k, omega)) in self.parallel.iter().zip(&self.parallel_k) {
-            let theta = k * (w.direction[0] * x + w.direction[1] * z) + w.phase - time_phase(omega, t);
+            let theta =
+                k * (w.direction[0] * x + w.direction[1] * z) + w.phase - time_phase(omega, t);
             let (s, c) = sin_cos(theta);
             let e = w.envelope.factor(t);
             h += w.amplitude * (e * s);

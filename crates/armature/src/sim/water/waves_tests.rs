@@ -11,7 +11,8 @@ fn crest(w: &ParallelWave, guess: f32, t: f32) -> f64 {
     let lambda = w.wavelength;
     let n = 4000;
     let (mut best, mut bi) = (f32::MIN, 0);
-    let xs: Vec<f32> = (0..=n).map(|i| guess - 0.5 * lambda + lambda * i as f32 / n as f32).collect();
+    let xs: Vec<f32> =
+        (0..=n).map(|i| guess - 0.5 * lambda + lambda * i as f32 / n as f32).collect();
     for (i, &x) in xs.iter().enumerate() {
         let h = w.height(x, 0.0, t);
         if h > best {
@@ -72,7 +73,10 @@ fn dispersion_deep_and_shallow_limits() {
         let w = ParallelWave::finite_depth([1.0, 0.0], 100.0, 0.1, depth).unwrap();
         let kd = f64::from(w.k()) * f64::from(depth);
         let err = (f64::from(w.speed) / (g * f64::from(depth)).sqrt() - 1.0).abs();
-        eprintln!("depth {depth}: kd = {kd:.1e}, |c/√(gd) − 1| = {err:.2e} (predicted {:.2e})", kd * kd / 6.0);
+        eprintln!(
+            "depth {depth}: kd = {kd:.1e}, |c/√(gd) − 1| = {err:.2e} (predicted {:.2e})",
+            kd * kd / 6.0
+        );
         assert!((err - kd * kd / 6.0).abs() < 1e-6 + 0.05 * kd * kd);
         assert!(err < last || err < 1e-6);
         last = err;
@@ -126,10 +130,14 @@ fn heights_never_exceed_the_bound() {
     let mut rng = SplitMix64::new(11);
     for i in 0..8 {
         let a = rng.f32_in(0.05, 0.6);
-        let w = ParallelWave::deep_water([rng.f32_in(-1.0, 1.0), rng.f32_in(0.1, 1.0)], rng.f32_in(1.0, 20.0), if i % 2 == 0 { a } else { -a })
-            .unwrap()
-            .with_phase(rng.f32_in(0.0, 6.3))
-            .unwrap();
+        let w = ParallelWave::deep_water(
+            [rng.f32_in(-1.0, 1.0), rng.f32_in(0.1, 1.0)],
+            rng.f32_in(1.0, 20.0),
+            if i % 2 == 0 { a } else { -a },
+        )
+        .unwrap()
+        .with_phase(rng.f32_in(0.0, 6.3))
+        .unwrap();
         sea.add_parallel(w).unwrap();
     }
     for _ in 0..16 {
@@ -142,7 +150,8 @@ fn heights_never_exceed_the_bound() {
     assert!((f64::from(b) - want).abs() < 1e-5);
     let mut worst = 0.0f32;
     for _ in 0..1_000_000 {
-        let (x, z, t) = (rng.f32_in(-50.0, 50.0), rng.f32_in(-50.0, 50.0), rng.f32_in(-10.0, 1000.0));
+        let (x, z, t) =
+            (rng.f32_in(-50.0, 50.0), rng.f32_in(-50.0, 50.0), rng.f32_in(-10.0, 1000.0));
         let h = sea.height(x, z, t);
         worst = worst.max(h.abs());
         assert!(h.abs() <= b, "|{h}| > {b} at ({x}, {z}, {t})");
@@ -193,7 +202,9 @@ fn wave_count_is_bounded_by_the_limits() {
         sea.add_circular(ring()).unwrap();
         let e = sea.spawn_circular([0.0, 0.0], 0.0, 0.1).unwrap_err();
         eprintln!("{e}");
-        assert!(matches!(e, SimError::Limit(l) if l.limit == "max_waves" && l.value == 4 && l.max == 3));
+        assert!(
+            matches!(e, SimError::Limit(l) if l.limit == "max_waves" && l.value == 4 && l.max == 3)
+        );
         assert!(sea.add_parallel(ParallelWave::deep_water([1.0, 0.0], 4.0, 0.1).unwrap()).is_err());
         assert_eq!(sea.parallel().len() + sea.circular().len(), 3);
     });
@@ -212,7 +223,10 @@ fn bad_input_gives_typed_errors_naming_the_field() {
     assert_eq!(name(ParallelWave::new([1.0, 0.0], -2.0, 1.0, 1.0).unwrap_err()), "wavelength");
     assert_eq!(name(ParallelWave::new([1.0, 0.0], 1.0, f32::NAN, 1.0).unwrap_err()), "amplitude");
     assert_eq!(name(ParallelWave::new([1.0, 0.0], 1.0, 1.0, f32::INFINITY).unwrap_err()), "speed");
-    assert_eq!(name(ParallelWave::deep_water([1.0, 0.0], f32::NAN, 1.0).unwrap_err()), "wavelength");
+    assert_eq!(
+        name(ParallelWave::deep_water([1.0, 0.0], f32::NAN, 1.0).unwrap_err()),
+        "wavelength"
+    );
     assert_eq!(name(ParallelWave::finite_depth([1.0, 0.0], 1.0, 1.0, -1.0).unwrap_err()), "depth");
     assert_eq!(name(ParallelWave::finite_depth([1.0, 0.0], 1.0, 1.0, 0.0).unwrap_err()), "depth");
     let mut sea = WaveTrains::new(extent());
@@ -222,21 +236,33 @@ fn bad_input_gives_typed_errors_naming_the_field() {
     let e = sea.add_parallel(ParallelWave { wavelength: -1.0, ..good }).unwrap_err();
     eprintln!("{e}");
     assert_eq!(e.to_string(), "parallel[2].wavelength must be positive and finite, got -1");
-    assert_eq!(name(sea.add_parallel(ParallelWave { direction: [0.0, 0.0], ..good }).unwrap_err()), "parallel[2].direction");
-    assert_eq!(name(sea.add_parallel(ParallelWave { phase: f32::NAN, ..good }).unwrap_err()), "parallel[2].phase");
+    assert_eq!(
+        name(sea.add_parallel(ParallelWave { direction: [0.0, 0.0], ..good }).unwrap_err()),
+        "parallel[2].direction"
+    );
+    assert_eq!(
+        name(sea.add_parallel(ParallelWave { phase: f32::NAN, ..good }).unwrap_err()),
+        "parallel[2].phase"
+    );
     let mut c = ring();
     c.decay_time = 0.0;
     assert_eq!(name(sea.add_circular(c).unwrap_err()), "circular[0].decay_time");
     c = ring();
     c.center = [f32::NAN, 0.0];
     assert_eq!(name(sea.add_circular(c).unwrap_err()), "circular[0].center");
-    assert_eq!(name(sea.spawn_circular([0.0, 0.0], f32::NAN, 1.0).unwrap_err()), "circular[0].start");
+    assert_eq!(
+        name(sea.spawn_circular([0.0, 0.0], f32::NAN, 1.0).unwrap_err()),
+        "circular[0].start"
+    );
     assert_eq!(name(sea.set_ripple(1.0, -1.0, 1.0, 1.0).unwrap_err()), "speed");
     assert_eq!(sea.parallel().len(), 2);
     assert!(sea.circular().is_empty());
     let e = sea.add_parallel(ParallelWave { amplitude: f32::MAX, ..good });
     assert!(e.is_ok());
-    assert_eq!(name(sea.add_parallel(ParallelWave { amplitude: f32::MAX, ..good }).unwrap_err()), "height_bound");
+    assert_eq!(
+        name(sea.add_parallel(ParallelWave { amplitude: f32::MAX, ..good }).unwrap_err()),
+        "height_bound"
+    );
 }
 
 #[test]
@@ -244,17 +270,22 @@ fn the_height_field_is_the_parallel_sum_with_exact_bounds_and_slopes_match_diffe
     let mut sea = WaveTrains::new(extent());
     let mut rng = SplitMix64::new(5);
     for _ in 0..6 {
-        let w = ParallelWave::deep_water([rng.f32_in(-1.0, 1.0), rng.f32_in(-1.0, 1.0)], rng.f32_in(2.0, 15.0), rng.f32_in(0.05, 0.4))
-            .unwrap()
-            .with_envelope(Envelope::Ramp { start: 0.0, end: 4.0, from: 0.3, to: 1.0 })
-            .unwrap();
+        let w = ParallelWave::deep_water(
+            [rng.f32_in(-1.0, 1.0), rng.f32_in(-1.0, 1.0)],
+            rng.f32_in(2.0, 15.0),
+            rng.f32_in(0.05, 0.4),
+        )
+        .unwrap()
+        .with_envelope(Envelope::Ramp { start: 0.0, end: 4.0, from: 0.3, to: 1.0 })
+        .unwrap();
         sea.add_parallel(w).unwrap();
     }
     sea.set_ripple(1.3, 1.1, 4.0, 3.0).unwrap();
     sea.spawn_circular([3.0, 4.0], 0.0, 0.3).unwrap();
     let t = 2.5;
     let hf = sea.height_field(t).unwrap();
-    let amp: f64 = sea.parallel().iter().map(|w| f64::from(w.amplitude * w.envelope.factor(t))).sum();
+    let amp: f64 =
+        sea.parallel().iter().map(|w| f64::from(w.amplitude * w.envelope.factor(t))).sum();
     assert!((hf.bounds().1 - amp).abs() < 1e-6);
     let mut parallel_only = sea.clone();
     parallel_only.retire(1e9);
@@ -267,11 +298,14 @@ fn the_height_field_is_the_parallel_sum_with_exact_bounds_and_slopes_match_diffe
         // Analytic slope against central differences (in f64 of the f32 model).
         let s = sea.sample(x, z, t);
         let d = 1e-2f32;
-        let fx = (f64::from(sea.height(x + d, z, t)) - f64::from(sea.height(x - d, z, t))) / f64::from(2.0 * d);
-        let fz = (f64::from(sea.height(x, z + d, t)) - f64::from(sea.height(x, z - d, t))) / f64::from(2.0 * d);
+        let fx = (f64::from(sea.height(x + d, z, t)) - f64::from(sea.height(x - d, z, t)))
+            / f64::from(2.0 * d);
+        let fz = (f64::from(sea.height(x, z + d, t)) - f64::from(sea.height(x, z - d, t)))
+            / f64::from(2.0 * d);
         let r = (x - 3.0).hypot(z - 4.0);
         if (r - 1.1 * t).abs() > 0.05 && r > 0.05 {
-            worst_s = worst_s.max((f64::from(s.d_x.y) - fx).abs()).max((f64::from(s.d_z.y) - fz).abs());
+            worst_s =
+                worst_s.max((f64::from(s.d_x.y) - fx).abs()).max((f64::from(s.d_z.y) - fz).abs());
         }
     }
     eprintln!("height field vs trains {worst_h:.1e}; slope vs differences {worst_s:.1e}");
