@@ -27,7 +27,7 @@
 //! summed in the same order, in `f32`, as [`WaterField::height_bound`] sums
 //! `Σ|Aᵢ| + Σ|Sⱼ|`, and rounding of a sum is monotone in its operands, so no
 //! rounded height can pass the bound — the argument of
-//! [`HeightField`](crate::surface::HeightField).
+//! [`HeightField`].
 //!
 //! **Time.** `ω t` is reduced modulo `2π` in `f64` before it meets the `f32`
 //! phase, so a wave keeps its period at large `t`.
