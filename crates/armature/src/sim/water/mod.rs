@@ -278,7 +278,9 @@ impl WaterMesh {
     pub fn new(nu: usize, nv: usize) -> Result<Self, SimError> {
         for (name, n) in [("mesh.nu", nu), ("mesh.nv", nv)] {
             if !(2..=MAX_MESH_SIDE).contains(&n) {
-                return Err(ParameterError::Count { name, expected: "in 2..=4096", value: n }.into());
+                return Err(
+                    ParameterError::Count { name, expected: "in 2..=4096", value: n }.into()
+                );
             }
         }
         crate::limits::Limits::current().check_vertices("water mesh", (nu * nv) as u64)?;
