@@ -49,9 +49,8 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     grid.disturb(0.3, -0.2, 1.0, 1.0).map_err(setup)?;
     let dt = grid.max_stable_step();
     grid.advance(dt).map_err(setup)?;
-    // With the velocities of the poke damped to nothing the volume is
-    // constant only if Σv = 0; check the kick's Σ∇²u = 0 instead: the volume
-    // changes by exactly Δt·Σv·h² per substep.
+    // The kick sums to zero (Σ∇²u = 0 at reflecting edges), so with no
+    // damping the volume changes by exactly Δt·Σv·h² per substep.
     let h2 = f64::from(grid.options().spacing).powi(2);
     let before = grid.volume();
     let rate: f64 = grid.velocities().iter().map(|&v| f64::from(v)).sum::<f64>() * h2;

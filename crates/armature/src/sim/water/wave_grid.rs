@@ -681,7 +681,7 @@ impl WaveGrid {
         let hi = |b: f32, o: f32| ((b - o) / h).floor();
         let (a0, a1) = (lo(r[0], x0).max(0.0), hi(r[1], x0).min((self.nx - 1) as f32));
         let (b0, b1) = (lo(r[2], z0).max(0.0), hi(r[3], z0).min((self.nz - 1) as f32));
-        (a0 <= a1 && b0 <= b1).then(|| (a0 as usize, a1 as usize, b0 as usize, b1 as usize))
+        (a0 <= a1 && b0 <= b1).then_some((a0 as usize, a1 as usize, b0 as usize, b1 as usize))
     }
 
     /// Start (`Some`) or stop (`None`) rain; the drops restart from the seed.
