@@ -15,6 +15,7 @@ pub mod sim;
 pub mod surface;
 pub mod tess;
 pub mod water_waves;
+pub mod water_grid;
 
 /// One area of the library with its cases.
 #[derive(Debug)]
@@ -37,6 +38,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "ik-analytic", build: ik_analytic::cases },
     Area { name: "ik-chains", build: ik_chains::cases },
     Area { name: "water-waves", build: water_waves::cases },
+    Area { name: "water-grid", build: water_grid::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.
