@@ -98,13 +98,14 @@ use std::sync::Arc;
 pub const MAX_OCEAN_SIZE: usize = 1024;
 
 /// The wave spectrum an [`Ocean`] draws its amplitudes from.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
 pub enum Spectrum {
     /// Tessendorf's Phillips spectrum
     /// `A e^{−1/(k L_w)²} / k⁴ |k̂·ŵ|² e^{−k²l²}` (see the
     /// [module docs](self)); `A` is [`OceanOptions::amplitude`].
+    #[default]
     Phillips,
     /// The JONSWAP spectrum (Hasselmann et al., 1973) of a wind over a fetch,
     /// with a `cos²θ` spread; [`OceanOptions::amplitude`] is not used (the
@@ -116,12 +117,6 @@ pub enum Spectrum {
         /// Fetch `F` (m): the distance over which the wind has blown.
         fetch: f32,
     },
-}
-
-impl Default for Spectrum {
-    fn default() -> Self {
-        Self::Phillips
-    }
 }
 
 /// The options of an [`Ocean`].

@@ -27,6 +27,13 @@ fn forward(f: &[f32], n: usize) -> Vec<Complex64> {
     out
 }
 
+/// `|k|` of bin `idx` in f64, from its indices.
+fn k_of(idx: usize, n: usize, l: f32) -> f64 {
+    let m = |a: usize| if a < n / 2 { a as f64 } else { a as f64 - n as f64 };
+    let dk = std::f64::consts::TAU / f64::from(l);
+    (m(idx % n) * dk).hypot(m(idx / n) * dk)
+}
+
 fn c64(c: Complex32) -> Complex64 {
     Complex64::new(f64::from(c.re), f64::from(c.im))
 }
@@ -89,8 +96,9 @@ fn each_bin_advances_at_omega() {
             for a in 0..n {
                 let idx = b * n + a;
                 let m = ((n - b) % n) * n + (n - a) % n;
-                let k = sea.wave_vector(idx).length();
-                let w = f64::from(sea.omega(k));
+                let k = k_of(idx, n, 100.0);
+                let g = f64::from(9.81f32);
+                let w = if k == 0.0 { 0.0 } else { (g * k * (k * 3.0).tanh()).sqrt() };
                 let e = Complex64::from_polar(1.0, w * f64::from(t));
                 let want = c64(h0[idx]) * e + c64(h0[m]).conj() * e.conj();
                 worst = worst.max((c64(out[idx]) - want).norm());
@@ -110,7 +118,7 @@ fn every_field_is_the_transform_of_its_spectral_multiplier() {
     let mut spec = Vec::new();
     sea.spectrum_at_time(3.25, &mut spec);
     type Mult = fn(f64, f64, f64) -> Complex64;
-    let fields: Vec<(&str, Vec<f32>, Mult)> = vec![
+    let fields: [(&str, Vec<f32>, Mult); 8] = [
         ("h", sea.heights().to_vec(), |_, _, _| Complex64::new(1.0, 0.0)),
         ("h_x", sea.slopes().iter().map(|s| s.x).collect(), |kx, _, _| Complex64::new(0.0, kx)),
         ("h_z", sea.slopes().iter().map(|s| s.y).collect(), |_, kz, _| Complex64::new(0.0, kz)),
@@ -193,25 +201,30 @@ fn mean_power_over_seeds_follows_the_phillips_spectrum() {
 fn dispersion_in_deep_and_shallow_water() {
     let deep = Ocean::new(&opts(4)).unwrap();
     let shallow = Ocean::new(&OceanOptions { depth: Some(0.01), ..opts(4) }).unwrap();
+    let mut ratios = Vec::new();
     let deepish = Ocean::new(&OceanOptions { depth: Some(500.0), ..opts(4) }).unwrap();
     let (mut e_deep, mut e_shallow, mut e_deepish) = (0.0f64, 0.0f64, 0.0f64);
     for k in [0.05f32, 0.1, 0.5, 1.0, 3.0] {
         let kd = f64::from(k);
         e_deep = e_deep.max((f64::from(deep.omega(k)) / (9.81 * kd).sqrt() - 1.0).abs());
         // k d ≤ 0.03: tanh(kd)/kd = 1 − (kd)²/3 + …, ω/(k√(gd)) − 1 ≈ −(kd)²/6.
-        let c = f64::from(shallow.omega(k)) / (kd * (9.81f64 * 0.01).sqrt());
-        e_shallow = e_shallow.max((c - 1.0).abs() / (kd * 0.01).powi(2).max(1e-12));
+        // In f64 (the f32 `omega` rounds away a 1e-8 correction).
+        let g = f64::from(9.81f32);
+        let c = shallow.omega_f64(kd) / (kd * (g * f64::from(0.01f32)).sqrt());
+        let ratio = (1.0 - c) / (kd * f64::from(0.01f32)).powi(2);
+        ratios.push(ratio);
+        e_shallow = e_shallow.max(ratio);
         if k >= 0.1 {
             e_deepish =
                 e_deepish.max((f64::from(deepish.omega(k)) / (9.81 * kd).sqrt() - 1.0).abs());
         }
     }
     eprintln!(
-        "dispersion: deep rel err {e_deep:e}; shallow (ω/(k√gd) − 1)/(kd)² ≤ {e_shallow:.4} \
+        "dispersion: deep rel err {e_deep:e}; shallow (1 − ω/(k√gd))/(kd)² = {ratios:.5?} ≤ {e_shallow:.5} \
          (theory 1/6); d = 500 m vs deep {e_deepish:e}"
     );
     assert!(e_deep < 1e-6);
-    assert!(e_shallow < 0.17 && e_shallow > 0.16);
+    assert!(ratios.iter().all(|r| (r - 1.0 / 6.0).abs() < 0.005), "{ratios:?}");
     assert!(e_deepish < 1e-6);
     assert_eq!(deep.omega(0.0), 0.0);
     assert_eq!(deep.omega(f32::NAN), 0.0);
@@ -278,7 +291,6 @@ fn grid_fast_path_matches_point_and_normal_and_faces_up() {
             worst = worst.max((nrm[k] - sea.normal(u, v)).length());
             let p = sea.partials(u, v);
             let cross = p.du.cross(p.dv).normalize();
-            worst = worst.max((cross - nrm[k]).length() * 1e-3);
             assert!(nrm[k].y > 0.0);
             assert!((cross - nrm[k]).length() < 1e-5);
         }
@@ -490,15 +502,15 @@ fn a_day_old_sea_is_finite_and_accurate() {
     let (mut worst, mut big) = (0.0f64, 0.0f64);
     for idx in 0..n * n {
         let m = ((n - idx / n) % n) * n + (n - idx % n) % n;
-        let k = f64::from(sea.wave_vector(idx).length());
-        let w = (9.81 * k * (k * 20.0).tanh()).sqrt();
+        let k = k_of(idx, n, 100.0);
+        let w = (f64::from(9.81f32) * k * (k * 20.0).tanh()).sqrt();
         let e = Complex64::from_polar(1.0, w * 1e5);
         let want = c64(sea.amplitude0()[idx]) * e + c64(sea.amplitude0()[m]).conj() * e.conj();
         worst = worst.max((c64(out[idx]) - want).norm());
         big = big.max(want.norm());
     }
-    // ω is f32-rounded per k in the oracle (sea.omega), not here: ω t at
-    // t = 1e5 amplifies ω's f64 rounding only to 1e-11 rad.
+    // ω in f64 on both sides: ω t at t = 1e5 s amplifies its rounding only
+    // to ~1e-10 rad.
     eprintln!("t = 1e5 s: phase error {worst:e} of {big:e}; Hs {}", sea.height_scale());
     assert!(worst <= 1e-5 * big);
     assert!(sea.max_imaginary() <= 1e-6 * sea.height_scale());
