@@ -16,6 +16,7 @@ pub mod surface;
 pub mod tess;
 pub mod water_waves;
 pub mod water_grid;
+pub mod water_ocean;
 
 /// One area of the library with its cases.
 #[derive(Debug)]
@@ -39,6 +40,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "ik-chains", build: ik_chains::cases },
     Area { name: "water-waves", build: water_waves::cases },
     Area { name: "water-grid", build: water_grid::cases },
+    Area { name: "water-ocean", build: water_ocean::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.
