@@ -14,6 +14,7 @@ pub mod ik_chains;
 pub mod sim;
 pub mod surface;
 pub mod tess;
+pub mod water_shallow;
 
 /// One area of the library with its cases.
 #[derive(Debug)]
@@ -35,6 +36,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "ik", build: ik::cases },
     Area { name: "ik-analytic", build: ik_analytic::cases },
     Area { name: "ik-chains", build: ik_chains::cases },
+    Area { name: "water-shallow", build: water_shallow::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.

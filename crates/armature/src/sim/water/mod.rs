@@ -75,7 +75,10 @@ pub mod waves;
 pub use gerstner::{Gerstner, GerstnerWave, Steepness};
 pub use harmonic::{Harmonic, HarmonicMap};
 pub use ocean::{Ocean, OceanOptions, Spectrum};
-pub use shallow::{ritter_dam_break, ShallowBoundary, ShallowOptions, ShallowStep, ShallowWater};
+pub use shallow::{
+    ritter_dam_break, ShallowBoundary, ShallowOptions, ShallowStep, ShallowWater, WaveMaker,
+    BREAKING_FROUDE, BREAKING_SLOPE,
+};
 pub use wave_grid::{Boundary, Pusher, Rain, WaveGrid, WaveGridOptions, WaveStep};
 pub use waves::{CircularWave, Envelope, ParallelWave, WaveTrains};
 
