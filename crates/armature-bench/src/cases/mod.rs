@@ -17,6 +17,7 @@ pub mod tess;
 pub mod water_waves;
 pub mod water_grid;
 pub mod water_ocean;
+pub mod water_shallow;
 
 /// One area of the library with its cases.
 #[derive(Debug)]
@@ -41,6 +42,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "water-waves", build: water_waves::cases },
     Area { name: "water-grid", build: water_grid::cases },
     Area { name: "water-ocean", build: water_ocean::cases },
+    Area { name: "water-shallow", build: water_shallow::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.
