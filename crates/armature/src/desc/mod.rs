@@ -32,6 +32,7 @@ pub mod curve;
 pub mod ik;
 pub mod sim;
 pub mod surface;
+pub mod water;
 
 pub use anim::{CharacterDescription, ClipDescription, GaitDescription, Rig};
 pub use curve::{
@@ -40,6 +41,7 @@ pub use curve::{
 };
 pub use ik::{IkDescription, IkScene, IkSolution};
 pub use sim::{SimDescription, SimKind, Simulation};
+pub use water::{WaterDescription, WaterScene};
 pub use surface::{
     BezierGridDescription, BsplineGridDescription, CatmullRomGridDescription, ConeDescription,
     CylinderDescription, ExtrusionDescription, FrustumDescription, HeightFieldTileDescription,

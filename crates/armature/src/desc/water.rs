@@ -119,6 +119,7 @@ use crate::sim::water::{
     OceanOptions, ParallelWave, Pusher, Rain, ShallowOptions, ShallowWater, Steepness,
     WaterField, WaterMesh, WaveGrid, WaveGridOptions, WaveTrains,
 };
+use crate::mesh::Mesh;
 use crate::surface::Surface;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -680,7 +681,9 @@ fn set_hump_momentum(s: &mut ShallowWater, o: &ShallowOptions, h: HumpDescriptio
             hu[j * nx + i] = eta * (g * (depth + h.amplitude)).sqrt();
         }
     }
-    s.set_momentum(&hu);
+    let hw = vec![0.0; nx * nz];
+    // Both slices have one entry per cell and are finite: this cannot fail.
+    let _ = s.set_momentum(&hu, &hw);
 }
 
 fn check_bed(bed: &BedDescription) -> Res<()> {
@@ -791,6 +794,39 @@ impl WaterScene {
         }
     }
 
+    /// Shallow water's bed as a still mesh (cell centres, 2 mm below the
+    /// bed so that a dry beach drawn by the water mesh does not flicker
+    /// against it); `None` for the other models.
+    #[must_use]
+    pub fn bed_mesh(&self) -> Option<Mesh> {
+        let Model::Shallow(s) = &self.model else { return None };
+        let [nx, nz] = s.cells();
+        let (nu, nv) = (nz.max(2), nx.max(2));
+        let mut grid = WaterMesh::new(nu, nv).ok()?;
+        grid.update(&**s);
+        let mut mesh = grid.mesh().clone();
+        let e = s.extent();
+        let bed = s.bed();
+        let at = |a: usize, b: usize| bed[a.min(nz - 1) * nx + b.min(nx - 1)] as f32;
+        let (dx, dz) = (e.width() / (nv - 1) as f32, e.depth() / (nu - 1) as f32);
+        for a in 0..nu {
+            for b in 0..nv {
+                let k = a * nv + b;
+                let x = e.x[0] + b as f32 * dx;
+                let z = e.z[0] + a as f32 * dz;
+                mesh.positions[k] = Vec3::new(x, at(a, b) - 0.002, z);
+                let hx = (at(a, b + 1) - at(a, b.saturating_sub(1))) / (2.0 * dx);
+                let hz = if nz > 1 {
+                    (at(a + 1, b) - at(a.saturating_sub(1), b)) / (2.0 * dz)
+                } else {
+                    0.0
+                };
+                mesh.normals[k] = Vec3::new(-hx, 1.0, -hz).normalize();
+            }
+        }
+        Some(mesh)
+    }
+
     /// The figures of the frame last stepped to (or of the start).
     #[must_use]
     pub fn report(&self) -> WaterFrame {
@@ -848,7 +884,7 @@ impl WaterScene {
     fn measure(&self, substeps: u32) -> WaterFrame {
         let (volume, energy, breaking) = match &self.model {
             Model::Ripples { grid, .. } => (Some(grid.volume()), Some(grid.energy()), None),
-            Model::Shallow(s) => (Some(s.volume()), None, Some(s.breaking_cells())),
+            Model::Shallow(s) => (Some(s.volume()), None, Some(s.report().breaking)),
             _ => (None, None, None),
         };
         let max_height = self.max_height();

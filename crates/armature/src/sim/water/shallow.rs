@@ -481,6 +481,47 @@ impl ShallowWater {
         self.wave_maker = f;
     }
 
+    /// Set the momenta `(hu, hw)` (m²/s, row-major, one per cell) — a wave
+    /// that starts moving, such as a solitary hump with `hu = c·η`. Dry
+    /// cells keep zero momentum.
+    ///
+    /// # Errors
+    /// [`SimError::Parameter`] naming `"hu"` or `"hw"` for a wrong length
+    /// or a non-finite value; the state is unchanged then.
+    pub fn set_momentum(&mut self, hu: &[f64], hw: &[f64]) -> Result<(), SimError> {
+        let n = self.nx * self.nz;
+        for (name, s) in [("hu", hu), ("hw", hw)] {
+            if s.len() != n {
+                return crate::validate::count(name, "one entry per cell (nx · nz)", s.len())
+                    .map_err(SimError::Parameter);
+            }
+            for &m in s {
+                crate::validate::finite(name, m)?;
+            }
+        }
+        for k in 0..n {
+            let wet = self.h[k] >= self.dry;
+            self.hu[k] = if wet { hu[k] } else { 0.0 };
+            self.hw[k] = if wet { hw[k] } else { 0.0 };
+        }
+        self.velocities();
+        Ok(())
+    }
+
+    /// The CFL substeps a step of `dt` would take at the current wave
+    /// speeds (at least 1): what budgets are checked against before a run.
+    #[must_use]
+    pub fn estimate_substeps(&self, dt: f32) -> u64 {
+        let (mut ax, mut az) = (0.0_f64, 0.0_f64);
+        for k in 0..self.h.len() {
+            let c = (self.g * self.h[k]).sqrt();
+            ax = ax.max(self.u[k].abs() + c);
+            az = az.max(self.w[k].abs() + c);
+        }
+        let rate = (ax + if self.nz > 1 { az } else { 0.0 }) / (f64::from(self.options.cfl) * self.dx);
+        (f64::from(dt) * rate).ceil().clamp(1.0, u64::MAX as f64) as u64
+    }
+
     /// Depths `h` (m), row-major.
     #[must_use]
     pub fn depth(&self) -> &[f64] {
