@@ -527,7 +527,8 @@ impl WaveGrid {
     /// [`WaveGrid::advance`] for the step alone).
     ///
     /// # Errors
-    /// [`SimError::TimeStep`] for a `dt` that [`check_dt`] refuses;
+    /// [`SimError::TimeStep`] for a `dt` that is not finite and positive or exceeds
+    /// [`crate::sim::MAX_TIME_STEP`];
     /// [`SimError::Limit`] when the substeps would exceed
     /// [`Limits::max_substeps`](crate::limits::Limits::max_substeps).
     pub fn step(&mut self, dt: f32) -> Result<WaveStep, SimError> {
