@@ -60,8 +60,7 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     println!("water-ocean: {measured}");
 
     let ocean = Rc::new(RefCell::new(ocean));
-    let mut out = Vec::new();
-    out.push(Case {
+    let frame = Case {
         name: format!("water-ocean/frame {}", if cfg.quick { 64 } else { 256 }),
         note: format!(
             "{n}×{n} Ocean::set_time, single-threaded: h̃(k,t), 8 real fields by 4 packed complex \
@@ -83,10 +82,10 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
         peer: None,
         flops: Some(fft_flops(n)),
         measured: Some(measured.clone()),
-    });
+    };
     let mut mesh =
         WaterMesh::new(n, n).map_err(|e| BenchError::Setup(format!("water mesh: {e}")))?;
-    out.push(Case {
+    let update = Case {
         name: format!("water-ocean/mesh {}", if cfg.quick { 64 } else { 256 }),
         note: format!("WaterMesh::update of a {n}×{n} mesh from the ocean patch"),
         evals: 1,
@@ -101,6 +100,6 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
         peer: None,
         flops: None,
         measured: Some(measured),
-    });
-    Ok(out)
+    };
+    Ok(vec![frame, update])
 }
