@@ -1,3 +1,6 @@
+// Bins are indexed across parallel arrays (spectra, amplitudes, sums).
+#![allow(clippy::needless_range_loop)]
+
 use super::*;
 use rustfft::num_complex::Complex64;
 
