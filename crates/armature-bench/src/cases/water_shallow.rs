@@ -19,6 +19,10 @@
 //!   vertex mesh from the solver's bilinear surface (its fast
 //!   `sample_grid`); ns per vertex.
 //!
+//! Measured (shared 2-core machine, 5 runs, medians): step 225 ns per cell
+//! against the 15.7 ns bound (14× off: about 4.5 M cell-updates per second
+//! on one thread), spread 82 %; mesh 105 ns per vertex.
+//!
 //! The setup runs 20 substeps and refuses to time a run whose volume moved
 //! by more than 1e-12 relative or whose state is not finite and
 //! non-negative.
