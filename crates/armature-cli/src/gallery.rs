@@ -75,8 +75,11 @@ pub(crate) fn run(out: &Path) -> Result<(), CliError> {
     let characters = crate::gallery_anim::write(out)?;
     let ik = crate::gallery_ik::write(out)?;
     crate::models::write_models(out)?;
-    let sections =
-        crate::gallery_surfaces::index_section(&surfaces) + &simulations + &water + &characters + &ik;
+    let sections = crate::gallery_surfaces::index_section(&surfaces)
+        + &simulations
+        + &water
+        + &characters
+        + &ik;
     write("index.html", &index_html(&entries, &sections))
 }
 

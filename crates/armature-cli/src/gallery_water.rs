@@ -241,9 +241,10 @@ pub(crate) fn profiles() -> Result<Profiles, CliError> {
 /// The flume plot.
 #[must_use]
 pub(crate) fn profiles_plot(p: &Profiles) -> String {
-    let mut plot = Plot::new("a solitary hump running up a 5 % slope: it slows and its front steepens")
-        .x_label("x (m)")
-        .y_label("height (m)");
+    let mut plot =
+        Plot::new("a solitary hump running up a 5 % slope: it slows and its front steepens")
+            .x_label("x (m)")
+            .y_label("height (m)");
     let bed = Stroke::solid(GREY, 2.0);
     plot.polyline(&p.bed, bed.clone());
     plot.legend("bed", LegendKey::Line(bed));

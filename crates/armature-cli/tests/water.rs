@@ -50,16 +50,8 @@ fn examples_bake_and_load_back() {
     ] {
         let stem = name.split('.').next().unwrap();
         let out = dir.join(format!("{stem}.glb"));
-        let o = armature(&[
-            "sim",
-            &example(name),
-            "-o",
-            s(&out),
-            "--seconds",
-            "0.5",
-            "--fps",
-            "10",
-        ]);
+        let o =
+            armature(&["sim", &example(name), "-o", s(&out), "--seconds", "0.5", "--fps", "10"]);
         assert!(o.status.success(), "{name}: exit {:?}: {}", o.status, stderr(&o));
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(stdout.contains("water ("), "{name}: {stdout}");
@@ -136,10 +128,7 @@ fn bad_water_files_name_the_field() {
             r#"{"kind": "water", "model": {"kind": "ripples", "grid": {"cells": [0, 10]}}}"#,
             "model.grid",
         ),
-        (
-            r#"{"kind": "water", "model": {"kind": "ocean", "ocean": {"size": 100}}}"#,
-            "model.ocean",
-        ),
+        (r#"{"kind": "water", "model": {"kind": "ocean", "ocean": {"size": 100}}}"#, "model.ocean"),
         (
             r#"{"kind": "water", "model": {"kind": "gerstner", "waves": [{"direction": [1, 0], "wavelength": 2.0, "amplitude": 1.0, "steepness": 1.0}]}}"#,
             "model.waves",

@@ -13,8 +13,8 @@
 //! is asserted.
 
 use armature::sim::water::{
-    ritter_dam_break, Boundary, Ocean, OceanOptions, ShallowBoundary, ShallowOptions,
-    ShallowWater, WaveGrid, WaveGridOptions,
+    ritter_dam_break, Boundary, Ocean, OceanOptions, ShallowBoundary, ShallowOptions, ShallowWater,
+    WaveGrid, WaveGridOptions,
 };
 use std::time::Instant;
 
@@ -45,8 +45,9 @@ fn main() -> Result<(), armature::SimError> {
     }
     let m = samples.len() as f64;
     let (mt, mr) = samples.iter().fold((0.0, 0.0), |(a, b), (t, r)| (a + t / m, b + r / m));
-    let (stt, str) =
-        samples.iter().fold((0.0, 0.0), |(a, b), (t, r)| (a + (t - mt).powi(2), b + (t - mt) * (r - mr)));
+    let (stt, str) = samples
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (t, r)| (a + (t - mt).powi(2), b + (t - mt) * (r - mr)));
     let speed = str / stt;
     println!("pond: the ring's front moves at {speed:.4} m/s (c = {c} m/s)");
     assert!((speed / f64::from(c) - 1.0).abs() < 0.03, "ring speed {speed}");

@@ -117,8 +117,7 @@ fn scenes() -> Vec<(&'static str, Scene)> {
 /// recorded frame by frame into a morph-target animation.
 fn water_scene() -> Scene {
     use armature::sim::water::{
-        Extent, Gerstner, GerstnerWave, Steepness, WaterField, WaterMesh, WaveGrid,
-        WaveGridOptions,
+        Extent, Gerstner, GerstnerWave, Steepness, WaterField, WaterMesh, WaveGrid, WaveGridOptions,
     };
     let extent = Extent::centered(5.0).unwrap();
     let wave = GerstnerWave {

@@ -14,10 +14,10 @@ pub mod ik_chains;
 pub mod sim;
 pub mod surface;
 pub mod tess;
-pub mod water_waves;
 pub mod water_grid;
 pub mod water_ocean;
 pub mod water_shallow;
+pub mod water_waves;
 
 /// One area of the library with its cases.
 #[derive(Debug)]

@@ -100,7 +100,7 @@ fn gerstner(rng: &mut SplitMix64) -> Result<Gerstner, BenchError> {
 fn harmonic(rng: &mut SplitMix64) -> Result<Harmonic, BenchError> {
     let n = 64;
     let amp: Vec<f32> = (0..n * n).map(|_| rng.f32_in(0.0, 0.5)).collect();
-    let phase: Vec<f32> = (0..n * n).map(|_| rng.f32_in(0.0, 6.28)).collect();
+    let phase: Vec<f32> = (0..n * n).map(|_| rng.f32_in(0.0, std::f32::consts::TAU)).collect();
     let map = HarmonicMap::from_texels(n, n, &amp, &phase).map_err(setup("harmonic"))?;
     let e = Extent::centered(50.0).map_err(setup("extent"))?;
     Harmonic::from_map(e, 1.3, map).map_err(setup("harmonic"))

@@ -41,13 +41,13 @@ pub use curve::{
 };
 pub use ik::{IkDescription, IkScene, IkSolution};
 pub use sim::{SimDescription, SimKind, Simulation};
-pub use water::{WaterDescription, WaterScene};
 pub use surface::{
     BezierGridDescription, BsplineGridDescription, CatmullRomGridDescription, ConeDescription,
     CylinderDescription, ExtrusionDescription, FrustumDescription, HeightFieldTileDescription,
     LoftDescription, NurbsSurfaceDescription, Point3Description, RevolutionDescription,
     RuledDescription, SphereDescription, SurfaceDescription, TileArea, TorusDescription,
 };
+pub use water::{WaterDescription, WaterScene};
 
 use crate::error::{CurveError, ParameterError, RigError, SimError, SurfaceError};
 use crate::limits::LimitError;

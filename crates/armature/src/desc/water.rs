@@ -114,12 +114,12 @@
 use super::{DescError, DescErrorReason};
 use crate::error::SimError;
 use crate::limits::Limits;
+use crate::mesh::Mesh;
 use crate::sim::water::{
     CircularWave, Envelope, Extent, Gerstner, GerstnerWave, Harmonic, HarmonicMap, Ocean,
-    OceanOptions, ParallelWave, Pusher, Rain, ShallowOptions, ShallowWater, Steepness,
-    WaterField, WaterMesh, WaveGrid, WaveGridOptions, WaveTrains,
+    OceanOptions, ParallelWave, Pusher, Rain, ShallowOptions, ShallowWater, Steepness, WaterField,
+    WaterMesh, WaveGrid, WaveGridOptions, WaveTrains,
 };
-use crate::mesh::Mesh;
 use crate::surface::Surface;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -432,11 +432,20 @@ pub struct WaterFrame {
 }
 
 enum Model {
-    Ripples { grid: Box<WaveGrid>, drops: Vec<DropDescription>, next: usize, bodies: Vec<BodyDescription> },
+    Ripples {
+        grid: Box<WaveGrid>,
+        drops: Vec<DropDescription>,
+        next: usize,
+        bodies: Vec<BodyDescription>,
+    },
     Harmonic(Box<Harmonic>),
     Waves(Box<WaveTrains>),
     Gerstner(Box<Gerstner>),
-    Ocean { ocean: Box<Ocean>, calm: [f32; 2], storm: Option<StormDescription> },
+    Ocean {
+        ocean: Box<Ocean>,
+        calm: [f32; 2],
+        storm: Option<StormDescription>,
+    },
     Shallow(Box<ShallowWater>),
 }
 
@@ -525,7 +534,11 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
             let mut w = WaveGrid::new(grid).map_err(sim("model.grid"))?;
             for (k, p) in drops.iter().enumerate() {
                 if !(p.time.is_finite() && p.time >= 0.0) {
-                    return Err(value(format!("model.drops[{k}].time"), "non-negative and finite", p.time));
+                    return Err(value(
+                        format!("model.drops[{k}].time"),
+                        "non-negative and finite",
+                        p.time,
+                    ));
                 }
                 // Check the drop's values now; it is applied when its time comes.
                 let mut probe = WaveGrid::new(&WaveGridOptions { cells: [2, 2], ..*grid })
@@ -537,7 +550,11 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
             w.set_rain(*rain).map_err(sim("model.rain"))?;
             for (k, b) in bodies.iter().enumerate() {
                 if !b.velocity.iter().all(|v| v.is_finite()) {
-                    return Err(value(format!("model.bodies[{k}].velocity"), "three finite numbers", b.velocity));
+                    return Err(value(
+                        format!("model.bodies[{k}].velocity"),
+                        "three finite numbers",
+                        b.velocity,
+                    ));
                 }
             }
             let pushers: Vec<Pusher> = bodies.iter().map(|b| b.pusher).collect();
@@ -546,16 +563,29 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
             drops.sort_by(|a, b| a.time.total_cmp(&b.time));
             Model::Ripples { grid: Box::new(w), drops, next: 0, bodies: bodies.clone() }
         }
-        WaterModelDescription::Harmonic { extent, omega, map, max_amplitude, wavelength, direction } => {
+        WaterModelDescription::Harmonic {
+            extent,
+            omega,
+            map,
+            max_amplitude,
+            wavelength,
+            direction,
+        } => {
             extent.validate().map_err(sim("model"))?;
             let h = match map {
                 Some(file) => {
                     let Some(dir) = dir else {
-                        return Err(value("model.map", "read through build_in (the description's folder)", file));
+                        return Err(value(
+                            "model.map",
+                            "read through build_in (the description's folder)",
+                            file,
+                        ));
                     };
                     let path = dir.join(file);
-                    let bytes = read_bounded(&path).map_err(|e| value("model.map", "a readable PNG file", e))?;
-                    let map = HarmonicMap::from_png(&bytes, *max_amplitude).map_err(sim("model.map"))?;
+                    let bytes = read_bounded(&path)
+                        .map_err(|e| value("model.map", "a readable PNG file", e))?;
+                    let map =
+                        HarmonicMap::from_png(&bytes, *max_amplitude).map_err(sim("model.map"))?;
                     Harmonic::from_map(*extent, *omega, map).map_err(sim("model"))?
                 }
                 None => {
@@ -564,7 +594,11 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
                     }
                     let len = (direction[0] * direction[0] + direction[1] * direction[1]).sqrt();
                     if !(len.is_finite() && len > 0.0) {
-                        return Err(value("model.direction", "a non-zero finite [x, z]", direction));
+                        return Err(value(
+                            "model.direction",
+                            "a non-zero finite [x, z]",
+                            direction,
+                        ));
                     }
                     let (dx, dz) = (direction[0] / len, direction[1] / len);
                     let (a, k) = (*max_amplitude, std::f32::consts::TAU / wavelength);
@@ -581,11 +615,18 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
                 let at = format!("model.parallel[{k}]");
                 let wave = match (p.speed, p.depth) {
                     (Some(_), Some(_)) => {
-                        return Err(DescError::new(format!("{at}.speed"), DescErrorReason::Exclusive { other: "depth" }))
+                        return Err(DescError::new(
+                            format!("{at}.speed"),
+                            DescErrorReason::Exclusive { other: "depth" },
+                        ))
                     }
                     (Some(c), None) => ParallelWave::new(p.direction, p.wavelength, p.amplitude, c),
-                    (None, Some(d)) => ParallelWave::finite_depth(p.direction, p.wavelength, p.amplitude, d),
-                    (None, None) => ParallelWave::deep_water(p.direction, p.wavelength, p.amplitude),
+                    (None, Some(d)) => {
+                        ParallelWave::finite_depth(p.direction, p.wavelength, p.amplitude, d)
+                    }
+                    (None, None) => {
+                        ParallelWave::deep_water(p.direction, p.wavelength, p.amplitude)
+                    }
                 }
                 .map_err(sim(&at))?;
                 let mut wave = ParallelWave { phase: p.phase, ..wave };
@@ -605,16 +646,24 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
         }
         WaterModelDescription::Gerstner { extent, waves, steepness } => {
             extent.validate().map_err(sim("model"))?;
-            Model::Gerstner(Box::new(Gerstner::new(*extent, waves, *steepness).map_err(sim("model.waves"))?))
+            Model::Gerstner(Box::new(
+                Gerstner::new(*extent, waves, *steepness).map_err(sim("model.waves"))?,
+            ))
         }
         WaterModelDescription::Ocean { ocean, storm } => {
             let o = Ocean::new(ocean).map_err(sim("model.ocean"))?;
             if let Some(s) = storm {
-                if !(s.start.is_finite() && s.end.is_finite() && s.start >= 0.0 && s.end > s.start) {
-                    return Err(value("model.storm.end", "finite and after start (≥ 0)", (s.start, s.end)));
+                if !(s.start.is_finite() && s.end.is_finite() && s.start >= 0.0 && s.end > s.start)
+                {
+                    return Err(value(
+                        "model.storm.end",
+                        "finite and after start (≥ 0)",
+                        (s.start, s.end),
+                    ));
                 }
                 // The storm's wind must itself make a valid ocean.
-                Ocean::new(&OceanOptions { wind: s.wind, size: 4, ..*ocean }).map_err(sim("model.storm"))?;
+                Ocean::new(&OceanOptions { wind: s.wind, size: 4, ..*ocean })
+                    .map_err(sim("model.storm"))?;
             }
             Model::Ocean { ocean: Box::new(o), calm: ocean.wind, storm: *storm }
         }
@@ -629,8 +678,16 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
                 }
             }
             if let Some(h) = hump {
-                if !(h.x.is_finite() && h.amplitude.is_finite() && h.width.is_finite() && h.width > 0.0) {
-                    return Err(value("model.hump", "finite x and amplitude and a positive width", (h.x, h.amplitude, h.width)));
+                if !(h.x.is_finite()
+                    && h.amplitude.is_finite()
+                    && h.width.is_finite()
+                    && h.width > 0.0)
+                {
+                    return Err(value(
+                        "model.hump",
+                        "finite x and amplitude and a positive width",
+                        (h.x, h.amplitude, h.width),
+                    ));
                 }
             }
             let (bed, level, dam, hump) = (*bed, *level, *dam, *hump);
@@ -652,7 +709,11 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
             }
             if let Some(m) = wave_maker {
                 if !(m.amplitude.is_finite() && m.period.is_finite() && m.period > 0.0) {
-                    return Err(value("model.wave_maker", "a finite amplitude and a positive period", (m.amplitude, m.period)));
+                    return Err(value(
+                        "model.wave_maker",
+                        "a finite amplitude and a positive period",
+                        (m.amplitude, m.period),
+                    ));
                 }
                 let (a, w) = (m.amplitude, std::f64::consts::TAU / m.period);
                 s.set_wave_maker(Some(Box::new(move |t| a * (w * t).sin())));
@@ -664,7 +725,13 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
 
 /// A hump moving toward +x: momentum `hu = c·η'` with `c = √(g(h + a))`,
 /// the long-wave relation, so it travels as one wave instead of splitting.
-fn set_hump_momentum(s: &mut ShallowWater, o: &ShallowOptions, h: HumpDescription, level: f64, bed: BedDescription) {
+fn set_hump_momentum(
+    s: &mut ShallowWater,
+    o: &ShallowOptions,
+    h: HumpDescription,
+    level: f64,
+    bed: BedDescription,
+) {
     let g = f64::from(o.gravity);
     let [nx, nz] = s.cells();
     let dx = f64::from(o.spacing);
@@ -688,11 +755,17 @@ fn set_hump_momentum(s: &mut ShallowWater, o: &ShallowOptions, h: HumpDescriptio
 
 fn check_bed(bed: &BedDescription) -> Res<()> {
     match *bed {
-        BedDescription::Flat { height } if !height.is_finite() => Err(value("model.bed.height", "finite", height)),
+        BedDescription::Flat { height } if !height.is_finite() => {
+            Err(value("model.bed.height", "finite", height))
+        }
         BedDescription::Beach { height, toe, slope }
             if !(height.is_finite() && toe.is_finite() && slope.is_finite() && slope >= 0.0) =>
         {
-            Err(value("model.bed", "finite height and toe and a non-negative slope", (height, toe, slope)))
+            Err(value(
+                "model.bed",
+                "finite height and toe and a non-negative slope",
+                (height, toe, slope),
+            ))
         }
         _ => Ok(()),
     }
@@ -702,7 +775,11 @@ fn read_bounded(path: &Path) -> Result<Vec<u8>, String> {
     let max = Limits::current().max_file_bytes;
     let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
     if meta.len() > max {
-        return Err(format!("{}: {} bytes, above max_file_bytes = {max}", path.display(), meta.len()));
+        return Err(format!(
+            "{}: {} bytes, above max_file_bytes = {max}",
+            path.display(),
+            meta.len()
+        ));
     }
     std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -750,7 +827,9 @@ impl WaterScene {
     #[must_use]
     pub fn substeps_for(&self, dt: f32) -> u64 {
         match &self.model {
-            Model::Ripples { grid, .. } => (f64::from(dt) / f64::from(grid.max_stable_step())).ceil().max(1.0) as u64,
+            Model::Ripples { grid, .. } => {
+                (f64::from(dt) / f64::from(grid.max_stable_step())).ceil().max(1.0) as u64
+            }
             Model::Shallow(s) => s.estimate_substeps(dt),
             _ => 1,
         }
@@ -864,7 +943,8 @@ impl WaterScene {
                 if let Some(s) = storm {
                     let t = end as f32;
                     let f = ((t - s.start) / (s.end - s.start)).clamp(0.0, 1.0);
-                    let wind = [calm[0] + f * (s.wind[0] - calm[0]), calm[1] + f * (s.wind[1] - calm[1])];
+                    let wind =
+                        [calm[0] + f * (s.wind[0] - calm[0]), calm[1] + f * (s.wind[1] - calm[1])];
                     ocean.set_wind(wind)?;
                 }
                 ocean.set_time(end as f32);

@@ -381,7 +381,10 @@ impl Ocean {
 
     /// `h̃₀ = ξ √P(k)` from the stored draws and the current spectrum.
     // Parallel arrays indexed by bin read more plainly than four zips.
-    #[allow(clippy::needless_range_loop)]
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "the index addresses several parallel bin arrays"
+    )]
     fn rebuild_amplitudes(&mut self) {
         let n = self.n;
         for idx in 0..n * n {
@@ -514,7 +517,10 @@ impl Ocean {
 
     /// Evaluate every field at time `t` (s; non-finite is taken as 0): four
     /// packed inverse 2-D FFTs. The surface shows this time.
-    #[allow(clippy::needless_range_loop)]
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "the index addresses several parallel bin arrays"
+    )]
     pub fn set_time(&mut self, t: f32) {
         let t = if t.is_finite() { t } else { 0.0 };
         self.time = t;

@@ -1,5 +1,5 @@
 // Bins are indexed across parallel arrays (spectra, amplitudes, sums).
-#![allow(clippy::needless_range_loop)]
+#![allow(clippy::needless_range_loop, reason = "the index addresses several parallel bin arrays")]
 
 use super::*;
 use rustfft::num_complex::Complex64;

@@ -518,7 +518,8 @@ impl ShallowWater {
             ax = ax.max(self.u[k].abs() + c);
             az = az.max(self.w[k].abs() + c);
         }
-        let rate = (ax + if self.nz > 1 { az } else { 0.0 }) / (f64::from(self.options.cfl) * self.dx);
+        let rate =
+            (ax + if self.nz > 1 { az } else { 0.0 }) / (f64::from(self.options.cfl) * self.dx);
         (f64::from(dt) * rate).ceil().clamp(1.0, u64::MAX as f64) as u64
     }
 
