@@ -40,17 +40,18 @@ pub(crate) const ENTRIES: [WaterEntry; 4] = [
         name: "water-pond",
         title: "A pond with pebbles",
         caption: "Chapter 21's coupled oscillators: a 128 × 128 height-field wave equation \
-                  (c = 1 m/s) with an absorbing sponge at the banks; three pebbles dropped at \
-                  0, 0.7 and 1.5 s make rings that cross and pass through each other.",
+                  (c = 1 m/s) with an absorbing sponge at the banks; four pebbles dropped at \
+                  0, 0.7, 1.5 and 2.2 s make rings that cross and pass through each other.",
         file: include_str!("../../../examples/water/pond.json"),
         seconds: 3.0,
     },
     WaterEntry {
         name: "water-storm",
         title: "A storm building on the open sea",
-        caption: "The Tessendorf FFT ocean on a 128² periodic patch, 80 m across: a Phillips \
-                  spectrum whose wind grows from 5 to 14 m/s between 0.5 and 2.5 s over the same \
-                  random sea, with choppy horizontal displacement.",
+        caption: "The Tessendorf FFT ocean on a 128² periodic patch, 40 m across: a Phillips \
+                  spectrum whose wind grows from 3 to 11 m/s between 0.5 and 3 s over the same \
+                  random sea (the highest crest from 0.19 m to about 1.6 m), with choppy \
+                  horizontal displacement.",
         file: include_str!("../../../examples/water/storm.json"),
         seconds: 4.0,
     },
@@ -66,9 +67,10 @@ pub(crate) const ENTRIES: [WaterEntry; 4] = [
     WaterEntry {
         name: "water-beach",
         title: "A wave breaking on a beach",
-        caption: "Shallow-water equations on 160 × 40 cells over a beach rising at 6 %: a \
-                  paddle at the open end makes 3 s waves that slow as the water shoals, steepen, \
-                  and run up and down the dry sand (wet and dry cells).",
+        caption: "Shallow-water equations on 160 × 40 cells of 10 cm over a beach rising at \
+                  8 % from 60 cm of water: a paddle at the deep end makes 2 s waves that slow as \
+                  the water shoals, steepen, and run up and down the dry sand (wet and dry \
+                  cells).",
         file: include_str!("../../../examples/water/beach.json"),
         seconds: 6.0,
     },

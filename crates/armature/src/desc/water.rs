@@ -873,9 +873,10 @@ impl WaterScene {
         }
     }
 
-    /// Shallow water's bed as a still mesh (cell centres, 2 mm below the
-    /// bed so that a dry beach drawn by the water mesh does not flicker
-    /// against it); `None` for the other models.
+    /// Shallow water's bed as a still mesh through the cell centres, 2 mm
+    /// above the bed, so that where the water mesh lies on a dry beach (it
+    /// shows the bed there) the sand is drawn, and where water stands
+    /// deeper than that, the water; `None` for the other models.
     #[must_use]
     pub fn bed_mesh(&self) -> Option<Mesh> {
         let Model::Shallow(s) = &self.model else { return None };
@@ -893,7 +894,7 @@ impl WaterScene {
                 let k = a * nv + b;
                 let x = e.x[0] + b as f32 * dx;
                 let z = e.z[0] + a as f32 * dz;
-                mesh.positions[k] = Vec3::new(x, at(a, b) - 0.002, z);
+                mesh.positions[k] = Vec3::new(x, at(a, b) + 0.002, z);
                 let hx = (at(a, b + 1) - at(a, b.saturating_sub(1))) / (2.0 * dx);
                 let hz = if nz > 1 {
                     (at(a + 1, b) - at(a.saturating_sub(1), b)) / (2.0 * dz)
