@@ -267,7 +267,7 @@ fn default_steepness() -> Steepness {
     Steepness::Refuse
 }
 
-/// A pebble dropped into a [`WaveGrid`](crate::sim::water::WaveGrid).
+/// A pebble dropped into a [`WaveGrid`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DropDescription {
@@ -282,7 +282,7 @@ pub struct DropDescription {
     pub impulse: f32,
 }
 
-/// A body moving through a [`WaveGrid`](crate::sim::water::WaveGrid).
+/// A body moving through a [`WaveGrid`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodyDescription {

@@ -13,7 +13,7 @@
 //!
 //! * **Initial amplitudes**: `h̃₀(k) = (ξr + i ξi)/√2 · √P(k)`, with
 //!   independent standard Gaussian `ξr, ξi` (Box–Muller on
-//!   [`SplitMix64`](crate::rng::SplitMix64), seeded). The draws are stored,
+//!   [`SplitMix64`], seeded). The draws are stored,
 //!   so [`Ocean::set_wind`] rescales the *same* sea: a storm builds
 //!   continuously. `⟨|h̃₀(k)|²⟩ = P(k)`.
 //! * **Spectrum** [`Spectrum::Phillips`]:
