@@ -351,14 +351,27 @@ pub(crate) fn run(args: &SimArgs) -> Result<(), CliError> {
         args.fps,
         if animated { "" } else { " (the last frame: no animation in this format)" }
     );
+    write_extras(args, || picture(&baked), &baked.report)
+}
+
+/// The optional outputs of `armature sim`, cloth or water: `--png` (the
+/// picture `render` makes) and `--report` (`report` as one line of JSON).
+///
+/// # Errors
+/// [`CliError::Write`] when a file cannot be written.
+pub(crate) fn write_extras(
+    args: &SimArgs,
+    render: impl FnOnce() -> render::Image,
+    report: &impl Serialize,
+) -> Result<(), CliError> {
     if let Some(png) = &args.png {
-        picture(&baked)
+        render()
             .save_png(png)
             .map_err(|source| CliError::Write { what: png.display().to_string(), source })?;
         println!("{}", png.display());
     }
     if let Some(path) = &args.report {
-        let json = serde_json::to_string(&baked.report)
+        let json = serde_json::to_string(report)
             .map_err(|e| CliError::Write { what: path.display().to_string(), source: e.into() })?;
         export::write_file(path, (json + "\n").as_bytes())?;
         println!("{}", path.display());

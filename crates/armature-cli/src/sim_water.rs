@@ -219,17 +219,5 @@ pub(crate) fn run(args: &SimArgs, frames: usize, ext: &str) -> Result<(), CliErr
         args.fps,
         if animated { "" } else { " (the last frame: no animation in this format)" }
     );
-    if let Some(png) = &args.png {
-        picture(&baked)
-            .save_png(png)
-            .map_err(|source| CliError::Write { what: png.display().to_string(), source })?;
-        println!("{}", png.display());
-    }
-    if let Some(path) = &args.report {
-        let json = serde_json::to_string(&baked.report)
-            .map_err(|e| CliError::Write { what: path.display().to_string(), source: e.into() })?;
-        export::write_file(path, (json + "\n").as_bytes())?;
-        println!("{}", path.display());
-    }
-    Ok(())
+    crate::sim_cmd::write_extras(args, || picture(&baked), &baked.report)
 }
