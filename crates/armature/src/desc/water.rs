@@ -532,6 +532,8 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
     Ok(match d {
         WaterModelDescription::Ripples { grid, drops, rain, bodies } => {
             let mut w = WaveGrid::new(grid).map_err(sim("model.grid"))?;
+            let mut probe = WaveGrid::new(&WaveGridOptions { cells: [2, 2], ..*grid })
+                .map_err(sim("model.grid"))?;
             for (k, p) in drops.iter().enumerate() {
                 if !(p.time.is_finite() && p.time >= 0.0) {
                     return Err(value(
@@ -540,9 +542,8 @@ fn build_model(d: &WaterModelDescription, dir: Option<&Path>) -> Res<Model> {
                         p.time,
                     ));
                 }
-                // Check the drop's values now; it is applied when its time comes.
-                let mut probe = WaveGrid::new(&WaveGridOptions { cells: [2, 2], ..*grid })
-                    .map_err(sim("model.grid"))?;
+                // Check the drop's values now (the grid's own check, on a
+                // scratch grid); it is applied when its time comes.
                 probe
                     .disturb(p.point[0], p.point[1], p.radius, p.impulse)
                     .map_err(|e| sim(&format!("model.drops[{k}]"))(e))?;

@@ -685,7 +685,7 @@ impl WaveGrid {
         (a0 <= a1 && b0 <= b1).then_some((a0 as usize, a1 as usize, b0 as usize, b1 as usize))
     }
 
-    /// Start (`Some`) or stop (`None`) rain; the drops restart from the seed.
+    /// Start (`Some`) or stop (`None`) rain; the drop sequence restarts from `rain.seed`.
     ///
     /// # Errors
     /// [`SimError::Parameter`] naming `rain.rate` (non-negative, finite),
