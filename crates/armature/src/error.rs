@@ -718,6 +718,10 @@ pub enum SimError {
         /// What was wrong (`"expected 64 × 64 texels, got 32 × 32"`).
         what: String,
     },
+    /// A skeleton, pose, clip or joint limit a ragdoll is built from or
+    /// started with was rejected by [`crate::anim`].
+    #[error(transparent)]
+    Rig(#[from] RigError),
     /// A surface or curve the simulation samples produced a non-finite point
     /// or could not be sampled.
     #[error("{what}")]

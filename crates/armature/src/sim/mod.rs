@@ -60,6 +60,7 @@ pub mod colour;
 pub mod constraint;
 pub mod drag;
 pub mod particles;
+pub mod rigid;
 pub mod rope;
 pub mod self_collision;
 pub mod skin;
