@@ -74,12 +74,14 @@ pub(crate) fn run(out: &Path) -> Result<(), CliError> {
     let water = crate::gallery_water::write(out)?;
     let characters = crate::gallery_anim::write(out)?;
     let ik = crate::gallery_ik::write(out)?;
+    let ragdolls = crate::gallery_ragdoll::write(out)?;
     crate::models::write_models(out)?;
     let sections = crate::gallery_surfaces::index_section(&surfaces)
         + &simulations
         + &water
         + &characters
-        + &ik;
+        + &ik
+        + &ragdolls;
     write("index.html", &index_html(&entries, &sections))
 }
 
@@ -105,6 +107,7 @@ fn output_names(
     names.extend(crate::gallery_water::output_names());
     names.extend(crate::gallery_anim::output_names());
     names.extend(crate::gallery_ik::output_names());
+    names.extend(crate::gallery_ragdoll::output_names());
     names.extend(crate::models::FILES.iter().map(|f| format!("models/{f}")));
     names
 }
@@ -706,7 +709,7 @@ fn index_html(entries: &[Entry], surfaces: &str) -> String {
 </head>
 <body>
 <h1>armature — gallery: curves</h1>
-<p class="lead"><a href="index.html#surfaces">Surfaces</a>, <a href="index.html#simulations">simulations</a>, <a href="index.html#water">water</a>, <a href="index.html#characters">characters</a> and <a href="index.html#ik">inverse kinematics</a> below.</p>
+<p class="lead"><a href="index.html#surfaces">Surfaces</a>, <a href="index.html#simulations">simulations</a>, <a href="index.html#water">water</a>, <a href="index.html#characters">characters</a>, <a href="index.html#ik">inverse kinematics</a> and <a href="index.html#ragdoll">ragdolls</a> below.</p>
 <p class="lead">Every curve technique of the library, drawn from the JSON description next to it
 (each one is a valid <code>curve</code> for <code>armature eval</code>). Knots are marked on the
 curves as hollow diamonds; the lower panels plot the basis functions over the domain, coloured

@@ -33,6 +33,7 @@ mod export;
 mod gallery;
 mod gallery_anim;
 mod gallery_ik;
+mod gallery_ragdoll;
 mod gallery_sim;
 mod gallery_surfaces;
 mod gallery_water;
@@ -45,6 +46,7 @@ mod progress;
 mod render;
 mod scene;
 mod sim_cmd;
+mod sim_ragdoll;
 mod sim_water;
 
 /// The SVG plot builder, shared with the studio.

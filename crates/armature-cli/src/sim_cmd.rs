@@ -326,8 +326,10 @@ pub(crate) fn run(args: &SimArgs) -> Result<(), CliError> {
     let frames = frames(args.seconds, args.fps)?;
     let ext = export::format_of(&args.out)?;
     export::check_neighbours(std::slice::from_ref(&args.out), args.force)?;
-    if crate::sim_water::is_water(&args.file)? {
-        return crate::sim_water::run(args, frames, &ext);
+    match crate::sim_water::kind_of(&args.file)?.as_deref() {
+        Some("water") => return crate::sim_water::run(args, frames, &ext),
+        Some("ragdoll") => return crate::sim_ragdoll::run(args, frames, &ext),
+        _ => {}
     }
     let sim = load(&args.file)?;
     let name = args.file.file_stem().and_then(|s| s.to_str()).unwrap_or("simulation").to_owned();

@@ -27,16 +27,16 @@ use std::path::Path;
 const WATER_COLOR: [f32; 3] = [0.10, 0.32, 0.62];
 const BED_COLOR: [f32; 3] = [0.76, 0.66, 0.46];
 
-/// Whether the description at `path` is water: its top-level `kind` is
-/// `"water"`. A file that does not parse is not water (the cloth loader
-/// then reports its error with the field).
+/// The top-level `kind` of the description at `path` (`"water"`,
+/// `"ragdoll"`, `"cloth"`, …), `None` when the file does not parse or has
+/// none (the cloth loader then reports its error with the field).
 ///
 /// # Errors
 /// [`CliError::Read`] or [`CliError::Limit`] when the file cannot be read.
-pub(crate) fn is_water(path: &Path) -> Result<bool, CliError> {
+pub(crate) fn kind_of(path: &Path) -> Result<Option<String>, CliError> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     if ext != "json" && ext != "toml" {
-        return Ok(false);
+        return Ok(None);
     }
     let text = crate::eval::read_text(path)?;
     crate::eval::check_nesting(path, &text, ext == "toml")?;
@@ -49,7 +49,7 @@ pub(crate) fn is_water(path: &Path) -> Result<bool, CliError> {
             .ok()
             .and_then(|t| t.get("kind").and_then(|k| k.as_str()).map(str::to_owned))
     };
-    Ok(kind.as_deref() == Some("water"))
+    Ok(kind)
 }
 
 /// Per-frame figures of a baked water scene.

@@ -30,6 +30,7 @@
 pub mod anim;
 pub mod curve;
 pub mod ik;
+pub mod ragdoll;
 pub mod sim;
 pub mod surface;
 pub mod water;
@@ -40,6 +41,7 @@ pub use curve::{
     CurveDescription, EllipseDescription, NurbsDescription, PointDescription,
 };
 pub use ik::{IkDescription, IkScene, IkSolution};
+pub use ragdoll::{RagdollDescription, RagdollScene};
 pub use sim::{SimDescription, SimKind, Simulation};
 pub use surface::{
     BezierGridDescription, BsplineGridDescription, CatmullRomGridDescription, ConeDescription,

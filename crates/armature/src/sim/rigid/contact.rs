@@ -39,6 +39,25 @@ pub enum Obstacle {
     Mesh(Arc<MeshBvh>),
 }
 
+impl Obstacle {
+    pub fn plane(normal: DVec3, offset: f64) -> Result<Self, crate::error::SimError> {
+        todo!()
+    }
+    pub fn cuboid(frame: Frame, half_extents: DVec3) -> Result<Self, crate::error::SimError> {
+        todo!()
+    }
+    pub fn stairs(
+        origin: DVec3,
+        direction: DVec3,
+        steps: usize,
+        rise: f64,
+        run: f64,
+        width: f64,
+    ) -> Result<Vec<Self>, crate::error::SimError> {
+        todo!()
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactPoint {
     pub link: usize,
