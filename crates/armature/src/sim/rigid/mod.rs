@@ -43,6 +43,9 @@ pub use contact::{Collider, ContactPoint, Obstacle, Shape};
 pub use pinned::{Body2, Pin2, PinnedOptions, PinnedReport, PinnedRods, Projection};
 pub use ragdoll::{Limb, Ragdoll, RagdollOptions};
 
+#[cfg(test)]
+mod tests;
+
 use crate::error::SimError;
 use glam::DVec3;
 
