@@ -11,6 +11,7 @@ pub mod curve;
 pub mod ik;
 pub mod ik_analytic;
 pub mod ik_chains;
+pub mod ragdoll;
 pub mod sim;
 pub mod surface;
 pub mod tess;
@@ -43,6 +44,7 @@ pub const AREAS: &[Area] = &[
     Area { name: "water-grid", build: water_grid::cases },
     Area { name: "water-ocean", build: water_ocean::cases },
     Area { name: "water-shallow", build: water_shallow::cases },
+    Area { name: "ragdoll", build: ragdoll::cases },
 ];
 
 /// Build the cases of every area whose cases match `cfg.filter`.
