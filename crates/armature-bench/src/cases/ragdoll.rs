@@ -370,9 +370,10 @@ pub fn rigid_links(segments: &[Segment]) -> Result<Vec<RigidLink>, BenchError> {
                 .map_err(|e| setup("mass", e))?
                 .with_mass(s.mass)
                 .transformed(frame.rotation, frame.position);
-            let collider =
-                Collider::new(Shape::Capsule { radius: s.radius, half_length: s.half_length }, frame)
-                    .map_err(|e| setup("collider", e))?;
+            let collider = Collider {
+                shape: Shape::Capsule { radius: s.radius, half_length: s.half_length },
+                frame,
+            };
             Ok(RigidLink {
                 link: link.clone(),
                 mass,
