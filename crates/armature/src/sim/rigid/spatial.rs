@@ -38,7 +38,7 @@ impl SVec {
     pub(super) fn cross_force(self, f: Self) -> Self {
         Self { ang: self.ang.cross(f.ang) + self.lin.cross(f.lin), lin: self.ang.cross(f.lin) }
     }
-
+}
 
 impl Add for SVec {
     type Output = Self;
