@@ -178,6 +178,15 @@ impl MeshBvh {
         &self.triangles
     }
 
+    /// The corners of the non-degenerate triangles, three per triangle, in
+    /// the hierarchy's leaf order (a vertex shared by several triangles
+    /// appears once per triangle): the mesh's vertices as the queries see
+    /// them, for sampling a mesh as a shape.
+    #[must_use]
+    pub fn corners(&self) -> &[[Vec3; 3]] {
+        &self.corners
+    }
+
     /// Number of triangles in the hierarchy (the non-degenerate ones).
     #[must_use]
     pub fn triangle_count(&self) -> usize {
