@@ -14,7 +14,7 @@
 //!
 //! * ours: [`ArticulatedBody::new`] with [`RootJoint::Free`] (the pelvis a
 //!   fixed-dof link on the free base), each link's mass
-//!   `MassProperties::capsule(..).with_mass(m)` placed at its capsule,
+//!   a solid capsule's closed form ([`capsule_mass`]) placed at its capsule,
 //!   joint damping [`DAMPING`] N·m·s/rad, one capsule collider per link,
 //!   `Obstacle::Plane` y = 0; [`ArticulatedOptions::DEFAULT`] (symplectic
 //!   Euler, limits on, friction [`FRICTION`], no restitution, 20 projected
@@ -355,6 +355,25 @@ pub fn capsule_frame(s: &Segment) -> Frame {
     Frame { position: s.center, rotation: DQuat::from_rotation_arc(DVec3::Y, s.axis) }
 }
 
+/// The mass properties of a segment's solid capsule of uniform density
+/// (its mass [`Segment::mass`]) in the segment's frame: along its own y a
+/// cylinder of length `h = 2 half_length` and radius `r` with mass `m_c`
+/// and two hemispheres of total mass `m_s`, `I_yy = m_c r²/2 + 2 m_s r²/5`,
+/// `I_xx = I_zz = m_c (h²/12 + r²/4) + m_s (2r²/5 + h²/4 + 3hr/8)`, turned
+/// and moved to `frame`. The same numbers go to both sides.
+#[must_use]
+pub fn capsule_mass(s: &Segment, frame: &Frame) -> MassProperties {
+    let (r, h) = (s.radius, 2.0 * s.half_length);
+    let (vc, vs) = (std::f64::consts::PI * r * r * h, 4.0 / 3.0 * std::f64::consts::PI * r.powi(3));
+    let (mc, ms) = (s.mass * vc / (vc + vs), s.mass * vs / (vc + vs));
+    let axial = mc * r * r / 2.0 + ms * 2.0 * r * r / 5.0;
+    let lateral = mc * (h * h / 12.0 + r * r / 4.0)
+        + ms * (2.0 * r * r / 5.0 + h * h / 4.0 + 3.0 * h * r / 8.0);
+    let local = DMat3::from_diagonal(DVec3::new(lateral, axial, lateral));
+    let rot = DMat3::from_quat(frame.rotation);
+    MassProperties { mass: s.mass, center: frame.position, inertia: rot * local * rot.transpose() }
+}
+
 /// Our links: mass of a capsule placed at the capsule, one capsule collider.
 ///
 /// # Errors
@@ -366,10 +385,7 @@ pub fn rigid_links(segments: &[Segment]) -> Result<Vec<RigidLink>, BenchError> {
         .zip(linkage.links())
         .map(|(s, link)| {
             let frame = capsule_frame(s);
-            let mass = MassProperties::capsule(s.radius, s.half_length, 1.0)
-                .map_err(|e| setup("mass", e))?
-                .with_mass(s.mass)
-                .transformed(frame.rotation, frame.position);
+            let mass = capsule_mass(s, &frame);
             let collider = Collider {
                 shape: Shape::Capsule { radius: s.radius, half_length: s.half_length },
                 frame,
@@ -575,9 +591,10 @@ impl RapierRagdoll {
             let (mask, limits): (rp::JointAxesMask, Vec<(rp::JointAxis, [f64; 2])>) = match s.joint
             {
                 JointSpec::Root => continue,
-                JointSpec::Hinge { min, max, .. } => {
-                    (rp::JointAxesMask::LOCKED_REVOLUTE_AXES, vec![(rp::JointAxis::AngX, [min, max])])
-                }
+                JointSpec::Hinge { min, max, .. } => (
+                    rp::JointAxesMask::LOCKED_REVOLUTE_AXES,
+                    vec![(rp::JointAxis::AngX, [min, max])],
+                ),
                 JointSpec::Ball { swing, twist, .. } => (
                     rp::JointAxesMask::LOCKED_SPHERICAL_AXES,
                     vec![
@@ -912,7 +929,8 @@ mod tests {
             .iter()
             .zip(&frames)
             .map(|(s, f)| {
-                let placed = Frame { position: lh.base.point(f.position), rotation: lh.base.rotation };
+                let placed =
+                    Frame { position: lh.base.point(f.position), rotation: lh.base.rotation };
                 lowest_point(s, &placed)
             })
             .fold(f64::INFINITY, f64::min);
