@@ -1291,10 +1291,15 @@ impl ArticulatedBody {
                 }
                 if kind == 0 {
                     let vn: f64 = w.jac[start..start + nv].iter().zip(nu).map(|(a, b)| a * b).sum();
-                    let b = if c.depth < 0.0 {
+                    // Restitution when the approach would close the gap
+                    // within the substep; otherwise a separated contact only
+                    // limits the approach to the gap (speculative contact).
+                    let e = self.options.restitution;
+                    let closes = c.depth >= 0.0 || -vn * h >= -c.depth;
+                    let b = if e > 0.0 && vn < -RESTITUTION_SPEED && closes {
+                        -e * vn
+                    } else if c.depth < 0.0 {
                         c.depth / h
-                    } else if vn < -RESTITUTION_SPEED {
-                        -self.options.restitution * vn
                     } else {
                         0.0
                     };

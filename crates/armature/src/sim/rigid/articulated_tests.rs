@@ -14,7 +14,8 @@ fn box_mass(m: f64, half: DVec3) -> MassProperties {
         mass: m,
         center: DVec3::ZERO,
         inertia: DMat3::from_diagonal(
-            DVec3::new(s.y * s.y + s.z * s.z, s.x * s.x + s.z * s.z, s.x * s.x + s.y * s.y) * (m / 12.0),
+            DVec3::new(s.y * s.y + s.z * s.z, s.x * s.x + s.z * s.z, s.x * s.x + s.y * s.y)
+                * (m / 12.0),
         ),
     }
 }
@@ -53,7 +54,9 @@ fn opts(integrator: Integrator, dt: f64) -> ArticulatedOptions {
 fn double_pendulum_normal_modes() {
     let (l, m, g) = (1.0, 1.0, 9.81);
     let dt = 1e-3;
-    for (sign, omega2) in [(1.0, (g / l) * (2.0 - 2f64.sqrt())), (-1.0, (g / l) * (2.0 + 2f64.sqrt()))] {
+    for (sign, omega2) in
+        [(1.0, (g / l) * (2.0 - 2f64.sqrt())), (-1.0, (g / l) * (2.0 + 2f64.sqrt()))]
+    {
         let mut body = double_pendulum(l, m, opts(Integrator::Midpoint, dt));
         let a = 1e-3;
         // Absolute angles φ₂ = ±√2 φ₁; the joint coordinate is φ₂ − φ₁.
@@ -116,7 +119,10 @@ fn chaotic_double_pendulum_energy() {
 /// child with a hinge grandchild, and a second ball child.
 fn free_tree(options: ArticulatedOptions) -> ArticulatedBody {
     let links = vec![
-        rigid(Link::new("pelvis", None, DVec3::ZERO, Dof::Fixed), box_mass(3.0, DVec3::new(0.2, 0.1, 0.15))),
+        rigid(
+            Link::new("pelvis", None, DVec3::ZERO, Dof::Fixed),
+            box_mass(3.0, DVec3::new(0.2, 0.1, 0.15)),
+        ),
         rigid(
             Link::new("thigh", Some(0), DVec3::new(0.1, -0.1, 0.0), Dof::Ball(None)),
             MassProperties {
@@ -126,8 +132,13 @@ fn free_tree(options: ArticulatedOptions) -> ArticulatedBody {
             },
         ),
         rigid(
-            Link::new("shin", Some(1), DVec3::new(0.0, -0.4, 0.0), Dof::Hinge { axis: DVec3::X, min: -1e3, max: 1e3 })
-                .with_rest(DQuat::from_rotation_y(0.3)),
+            Link::new(
+                "shin",
+                Some(1),
+                DVec3::new(0.0, -0.4, 0.0),
+                Dof::Hinge { axis: DVec3::X, min: -1e3, max: 1e3 },
+            )
+            .with_rest(DQuat::from_rotation_y(0.3)),
             MassProperties {
                 mass: 1.0,
                 center: DVec3::new(0.01, -0.2, 0.0),
@@ -154,10 +165,16 @@ fn randomize(body: &mut ArticulatedBody, rng: &mut SplitMix64, rate: f64) {
     }
     s.base = Frame {
         position: DVec3::new(rng.f64_in(-1.0, 1.0), rng.f64_in(0.5, 2.0), rng.f64_in(-1.0, 1.0)),
-        rotation: DQuat::from_scaled_axis(DVec3::new(rng.f64_in(-1.0, 1.0), rng.f64_in(-1.0, 1.0), rng.f64_in(-1.0, 1.0))),
+        rotation: DQuat::from_scaled_axis(DVec3::new(
+            rng.f64_in(-1.0, 1.0),
+            rng.f64_in(-1.0, 1.0),
+            rng.f64_in(-1.0, 1.0),
+        )),
     };
-    s.base_velocity = DVec3::new(rng.f64_in(-1.0, 1.0), rng.f64_in(-1.0, 1.0), rng.f64_in(-1.0, 1.0));
-    s.base_angular_velocity = DVec3::new(rng.f64_in(-3.0, 3.0), rng.f64_in(-3.0, 3.0), rng.f64_in(-3.0, 3.0));
+    s.base_velocity =
+        DVec3::new(rng.f64_in(-1.0, 1.0), rng.f64_in(-1.0, 1.0), rng.f64_in(-1.0, 1.0));
+    s.base_angular_velocity =
+        DVec3::new(rng.f64_in(-3.0, 3.0), rng.f64_in(-3.0, 3.0), rng.f64_in(-3.0, 3.0));
     body.set_state(s).unwrap();
 }
 
@@ -193,7 +210,9 @@ fn free_fall_center_of_mass_accelerates_at_g() {
         // advanced by ε along the accelerations changes the momentum by
         // ε·dP/dt up to O(ε²).
     }
-    eprintln!("free fall: |ΔP/(M dt) − g|/|g| = {worst:.2e}, moment of gravity error {worst_moment:.2e}");
+    eprintln!(
+        "free fall: |ΔP/(M dt) − g|/|g| = {worst:.2e}, moment of gravity error {worst_moment:.2e}"
+    );
     assert!(worst < 1e-12, "centre-of-mass acceleration error {worst}");
     assert!(worst_moment < 1e-12, "moment error {worst_moment}");
 }
@@ -277,7 +296,12 @@ fn aba_agrees_with_crba() {
             let links = body.links().to_vec();
             let mut links = links;
             links[0].link.dof = Dof::Ball(None);
-            body = ArticulatedBody::new(links, RootJoint::Fixed(Frame::IDENTITY), ArticulatedOptions::DEFAULT).unwrap();
+            body = ArticulatedBody::new(
+                links,
+                RootJoint::Fixed(Frame::IDENTITY),
+                ArticulatedOptions::DEFAULT,
+            )
+            .unwrap();
         }
         for d in &mut body.data {
             d.damping = rng.f64_in(0.0, 2.0);
@@ -289,7 +313,8 @@ fn aba_agrees_with_crba() {
                 *r = rng.f64_in(-5.0, 5.0);
             }
             if free {
-                s.base.rotation = DQuat::from_scaled_axis(DVec3::new(rng.f64_in(-2.0, 2.0), 0.3, -0.7));
+                s.base.rotation =
+                    DQuat::from_scaled_axis(DVec3::new(rng.f64_in(-2.0, 2.0), 0.3, -0.7));
                 s.base.position = DVec3::new(0.5, 1.2, -0.3);
                 s.base_velocity = DVec3::new(0.3, -1.0, 2.0);
                 s.base_angular_velocity = DVec3::new(rng.f64_in(-3.0, 3.0), 1.0, -2.0);
@@ -325,7 +350,8 @@ fn aba_agrees_with_crba() {
 
 #[test]
 fn joint_drift_stays_zero() {
-    let options = ArticulatedOptions { gravity: DVec3::new(0.0, -9.81, 0.0), ..ArticulatedOptions::DEFAULT };
+    let options =
+        ArticulatedOptions { gravity: DVec3::new(0.0, -9.81, 0.0), ..ArticulatedOptions::DEFAULT };
     let mut body = free_tree(options);
     let mut rng = SplitMix64::new(5);
     randomize(&mut body, &mut rng, 30.0);
@@ -333,28 +359,45 @@ fn joint_drift_stays_zero() {
         body.step(1.0 / 60.0).unwrap();
     }
     let drift = body.joint_drift();
-    eprintln!("joint drift after 10 s of violent motion: {drift:.2e} m (base at {:?})", body.state().base.position);
+    eprintln!(
+        "joint drift after 10 s of violent motion: {drift:.2e} m (base at {:?})",
+        body.state().base.position
+    );
     assert!(drift <= 1e-12 * (1.0 + body.state().base.position.length()), "drift {drift}");
 }
 
 fn limited_chain() -> ArticulatedBody {
-    let socket =
-        BallSocket::new(Vec3::NEG_Y, Vec3::X, [0.6, 0.4, 0.5, 0.3], -0.4, 0.5).unwrap();
+    let socket = BallSocket::new(Vec3::NEG_Y, Vec3::X, [0.6, 0.4, 0.5, 0.3], -0.4, 0.5).unwrap();
     let rod = |l: f64| MassProperties {
         mass: 1.0,
         center: DVec3::new(0.0, -0.5 * l, 0.0),
         inertia: DMat3::from_diagonal(DVec3::new(l * l / 12.0, 1e-3, l * l / 12.0)),
     };
     let links = vec![
-        rigid(Link::new("a", None, DVec3::ZERO, Dof::Hinge { axis: DVec3::Z, min: -0.8, max: 0.6 }), rod(0.5)),
-        rigid(Link::new("b", Some(0), DVec3::new(0.0, -0.5, 0.0), Dof::Ball(Some(socket))), rod(0.4)),
         rigid(
-            Link::new("c", Some(1), DVec3::new(0.0, -0.4, 0.0), Dof::Hinge { axis: DVec3::X, min: 0.0, max: 1.2 }),
+            Link::new("a", None, DVec3::ZERO, Dof::Hinge { axis: DVec3::Z, min: -0.8, max: 0.6 }),
+            rod(0.5),
+        ),
+        rigid(
+            Link::new("b", Some(0), DVec3::new(0.0, -0.5, 0.0), Dof::Ball(Some(socket))),
+            rod(0.4),
+        ),
+        rigid(
+            Link::new(
+                "c",
+                Some(1),
+                DVec3::new(0.0, -0.4, 0.0),
+                Dof::Hinge { axis: DVec3::X, min: 0.0, max: 1.2 },
+            ),
             rod(0.3),
         ),
-        rigid(Link::new("d", Some(2), DVec3::new(0.0, -0.3, 0.0), Dof::Ball(Some(socket))), rod(0.3)),
+        rigid(
+            Link::new("d", Some(2), DVec3::new(0.0, -0.3, 0.0), Dof::Ball(Some(socket))),
+            rod(0.3),
+        ),
     ];
-    ArticulatedBody::new(links, RootJoint::Fixed(Frame::IDENTITY), ArticulatedOptions::DEFAULT).unwrap()
+    ArticulatedBody::new(links, RootJoint::Fixed(Frame::IDENTITY), ArticulatedOptions::DEFAULT)
+        .unwrap()
 }
 
 #[test]
@@ -384,13 +427,18 @@ fn limits_hold_after_every_step() {
             assert!(body.state().rates.iter().all(|x| x.is_finite()));
         }
     }
-    eprintln!("limits: worst violation after a step {worst:.2e} rad; hinge at a bound {active} times");
+    eprintln!(
+        "limits: worst violation after a step {worst:.2e} rad; hinge at a bound {active} times"
+    );
     assert!(worst <= 1e-6, "limit violation {worst}");
     assert!(active > 0, "the limits were never reached");
 }
 
 fn sphere_body(radius: f64, height: f64, options: ArticulatedOptions) -> ArticulatedBody {
-    let links = vec![rigid(Link::new("ball", None, DVec3::ZERO, Dof::Fixed), point_mass(1.0, DVec3::ZERO, radius))];
+    let links = vec![rigid(
+        Link::new("ball", None, DVec3::ZERO, Dof::Fixed),
+        point_mass(1.0, DVec3::ZERO, radius),
+    )];
     let mut body = ArticulatedBody::new(links, RootJoint::Free, options).unwrap();
     let mut s = body.state().clone();
     s.base.position = DVec3::new(0.0, height + radius, 0.0);
@@ -426,7 +474,9 @@ fn sphere_comes_to_rest_on_plane() {
     }
     let v = body.state().base_velocity.length();
     let y = body.state().base.position.y - r;
-    eprintln!("sphere on plane: lowest point {lowest:.2e} m, final height {y:.2e} m, speed {v:.2e} m/s");
+    eprintln!(
+        "sphere on plane: lowest point {lowest:.2e} m, final height {y:.2e} m, speed {v:.2e} m/s"
+    );
     assert!(lowest > -1e-3, "penetration {lowest}");
     assert!(y.abs() < 1e-3 && v < 1e-3, "not at rest: height {y}, speed {v}");
 }
@@ -436,7 +486,8 @@ fn restitution_bounce_height() {
     let r = 0.1;
     let h0 = 1.0;
     for e in [0.5, 0.8] {
-        let options = ArticulatedOptions { restitution: e, max_substep: 1e-3, ..ArticulatedOptions::DEFAULT };
+        let options =
+            ArticulatedOptions { restitution: e, max_substep: 1e-3, ..ArticulatedOptions::DEFAULT };
         let mut body = sphere_body(r, h0, options);
         let mut gather = sphere_on_plane(r);
         let mut bounced = false;
@@ -479,7 +530,13 @@ fn friction_stops_a_sliding_box() {
             for sz in [-1.0, 1.0] {
                 let p = frames[0].point(DVec3::new(sx * half.x, -half.y, sz * half.z));
                 if p.y < CONTACT_MARGIN {
-                    out.push(ContactPoint { link: 0, other: None, point: p, normal: DVec3::Y, depth: -p.y });
+                    out.push(ContactPoint {
+                        link: 0,
+                        other: None,
+                        point: p,
+                        normal: DVec3::Y,
+                        depth: -p.y,
+                    });
                 }
             }
         }
@@ -557,23 +614,40 @@ fn validation_errors() {
     // Empty body.
     assert!(matches!(ArticulatedBody::new(vec![], fixed, o), Err(SimError::Rig(_))));
     // Parent after child.
-    let bad = vec![rigid(Link::new("a", Some(1), DVec3::ZERO, hinge_z()), pm), rigid(Link::new("b", None, DVec3::ZERO, hinge_z()), pm)];
+    let bad = vec![
+        rigid(Link::new("a", Some(1), DVec3::ZERO, hinge_z()), pm),
+        rigid(Link::new("b", None, DVec3::ZERO, hinge_z()), pm),
+    ];
     assert!(matches!(ArticulatedBody::new(bad, fixed, o), Err(SimError::Rig(_))));
     // Self parent (a cycle).
     let bad = vec![rigid(Link::new("a", Some(0), DVec3::ZERO, hinge_z()), pm)];
     assert!(matches!(ArticulatedBody::new(bad, fixed, o), Err(SimError::Rig(_))));
     // Zero, negative, NaN mass.
     for m in [0.0, -1.0, f64::NAN] {
-        let bad = vec![rigid(Link::new("a", None, DVec3::ZERO, hinge_z()), MassProperties { mass: m, ..pm })];
+        let bad = vec![rigid(
+            Link::new("a", None, DVec3::ZERO, hinge_z()),
+            MassProperties { mass: m, ..pm },
+        )];
         let e = ArticulatedBody::new(bad, fixed, o).unwrap_err();
-        assert!(matches!(&e, SimError::Field { field, .. } if field == "links[0].mass.mass"), "{e}");
+        assert!(
+            matches!(&e, SimError::Field { field, .. } if field == "links[0].mass.mass"),
+            "{e}"
+        );
     }
     // Non-SPD inertia.
     let bad_i = MassProperties { inertia: DMat3::from_diagonal(DVec3::new(1.0, 1.0, -1.0)), ..pm };
-    let e = ArticulatedBody::new(vec![rigid(Link::new("a", None, DVec3::ZERO, hinge_z()), bad_i)], fixed, o).unwrap_err();
+    let e = ArticulatedBody::new(
+        vec![rigid(Link::new("a", None, DVec3::ZERO, hinge_z()), bad_i)],
+        fixed,
+        o,
+    )
+    .unwrap_err();
     assert!(matches!(&e, SimError::Field { field, .. } if field == "links[0].mass.inertia"), "{e}");
     // Hinge min > max.
-    let bad = vec![rigid(Link::new("a", None, DVec3::ZERO, Dof::Hinge { axis: DVec3::Z, min: 1.0, max: 0.0 }), pm)];
+    let bad = vec![rigid(
+        Link::new("a", None, DVec3::ZERO, Dof::Hinge { axis: DVec3::Z, min: 1.0, max: 0.0 }),
+        pm,
+    )];
     assert!(matches!(ArticulatedBody::new(bad, fixed, o), Err(SimError::Rig(_))));
     // Negative damping.
     let mut l = rigid(Link::new("a", None, DVec3::ZERO, hinge_z()), pm);
@@ -598,7 +672,10 @@ fn validation_errors() {
     assert!(ArticulatedBody::planar_chain(&[-1.0], &[1.0], fixed, o).is_err());
     assert!(ArticulatedBody::planar_chain(&[1.0], &[0.0], fixed, o).is_err());
     // Bad fixed root frame.
-    let bad_root = RootJoint::Fixed(Frame { position: DVec3::ZERO, rotation: DQuat::from_xyzw(0.0, 0.0, 0.0, 2.0) });
+    let bad_root = RootJoint::Fixed(Frame {
+        position: DVec3::ZERO,
+        rotation: DQuat::from_xyzw(0.0, 0.0, 0.0, 2.0),
+    });
     assert!(ArticulatedBody::planar_chain(&[1.0], &[1.0], bad_root, o).is_err());
 
     let mut body = limited_chain();
@@ -609,7 +686,9 @@ fn validation_errors() {
     assert!(matches!(body.set_state(s), Err(SimError::Field { .. })));
     let mut s = good.clone();
     s.rates[0] = f64::NAN;
-    assert!(matches!(body.set_state(s), Err(SimError::Field { field, .. }) if field == "state.rates[0]"));
+    assert!(
+        matches!(body.set_state(s), Err(SimError::Field { field, .. }) if field == "state.rates[0]")
+    );
     let mut s = good.clone();
     s.pose.angles[0] = f64::INFINITY;
     assert!(body.set_state(s).is_err());
@@ -634,12 +713,19 @@ fn validation_errors() {
         assert!(matches!(body.step(dt), Err(SimError::TimeStep { .. })), "dt {dt}");
     }
     // Too many substeps.
-    let mut body = double_pendulum(1.0, 1.0, ArticulatedOptions { max_substep: 1e-3, max_substeps: 10, ..o });
+    let mut body =
+        double_pendulum(1.0, 1.0, ArticulatedOptions { max_substep: 1e-3, max_substeps: 10, ..o });
     assert!(matches!(body.step(0.05), Err(SimError::Limit(_))));
     assert!(body.step(0.01).is_ok());
     // Bad contacts from a gatherer.
     let mut bad_gather = |_: &[Frame], out: &mut Vec<ContactPoint>| {
-        out.push(ContactPoint { link: 9, other: None, point: DVec3::ZERO, normal: DVec3::Y, depth: 0.0 });
+        out.push(ContactPoint {
+            link: 9,
+            other: None,
+            point: DVec3::ZERO,
+            normal: DVec3::Y,
+            depth: 0.0,
+        });
     };
     let before = body.state().clone();
     assert!(body.step_with_contacts(0.01, &mut bad_gather).is_err());
@@ -662,7 +748,8 @@ fn queries_are_consistent() {
     let mut nu = vec![0.0; body.nv];
     body.read_nu(body.state(), &mut nu);
     let nv = body.nv;
-    let quad: f64 = (0..nv).map(|a| (0..nv).map(|b| nu[a] * h[a * nv + b] * nu[b]).sum::<f64>()).sum();
+    let quad: f64 =
+        (0..nv).map(|a| (0..nv).map(|b| nu[a] * h[a * nv + b] * nu[b]).sum::<f64>()).sum();
     let ke = body.kinetic_energy();
     eprintln!("kinetic energy {ke:.6} vs ½ νᵀMν {:.6}", 0.5 * quad);
     assert!((ke - 0.5 * quad).abs() < 1e-12 * ke.max(1.0));
