@@ -259,8 +259,8 @@ impl MassProperties {
     pub fn from_lathe(lathe: &LatheMassProperties, axis: DVec3) -> Result<Self, SimError> {
         let a = validate::direction("axis", axis)?;
         let aa = outer(a, a);
-        let inertia = (DMat3::IDENTITY - aa) * lathe.inertia_perpendicular_com
-            + aa * lathe.inertia_axis;
+        let inertia =
+            (DMat3::IDENTITY - aa) * lathe.inertia_perpendicular_com + aa * lathe.inertia_axis;
         Self::new(lathe.mass, lathe.center_of_mass, inertia)
     }
 
@@ -340,9 +340,9 @@ impl MassProperties {
         }
         let mass: f64 = parts.iter().map(|p| p.mass).sum();
         let center = parts.iter().fold(DVec3::ZERO, |s, p| s + p.center * p.mass) / mass;
-        let inertia = parts.iter().fold(DMat3::ZERO, |s, p| {
-            s + p.inertia + parallel_axis(p.center - center) * p.mass
-        });
+        let inertia = parts
+            .iter()
+            .fold(DMat3::ZERO, |s, p| s + p.inertia + parallel_axis(p.center - center) * p.mass);
         Self::new(mass, center, symmetrised(inertia))
     }
 
@@ -482,13 +482,8 @@ impl RigidBody {
         }
         let new_rotation = (q * axes.inverse()).normalize();
         let angular_velocity = q * (pi / moments);
-        let next = Self {
-            mass: self.mass,
-            position,
-            rotation: new_rotation,
-            velocity,
-            angular_velocity,
-        };
+        let next =
+            Self { mass: self.mass, position, rotation: new_rotation, velocity, angular_velocity };
         next.check_state()?;
         *self = next;
         Ok(())

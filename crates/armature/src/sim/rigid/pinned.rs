@@ -372,7 +372,11 @@ impl PinnedRods {
     fn check_body(i: usize, b: &Body2) -> Result<(), SimError> {
         for (name, v) in [("mass", b.mass), ("inertia", b.inertia), ("extent", b.extent)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(field(format!("bodies[{i}].{name}"), "positive and finite", v.to_string()));
+                return Err(field(
+                    format!("bodies[{i}].{name}"),
+                    "positive and finite",
+                    v.to_string(),
+                ));
             }
         }
         for (name, v) in [("position", b.position), ("velocity", b.velocity)] {
@@ -427,11 +431,19 @@ impl PinnedRods {
             match p.b {
                 Some(b) => {
                     let m = 0.5 * (pa + pb);
-                    per_body[p.a].push(Entry { pin: k, sign: 1.0, u: perp(m - bodies[p.a].position) });
+                    per_body[p.a].push(Entry {
+                        pin: k,
+                        sign: 1.0,
+                        u: perp(m - bodies[p.a].position),
+                    });
                     per_body[b].push(Entry { pin: k, sign: -1.0, u: perp(m - bodies[b].position) });
                 }
                 None => {
-                    per_body[p.a].push(Entry { pin: k, sign: 1.0, u: perp(pa - bodies[p.a].position) });
+                    per_body[p.a].push(Entry {
+                        pin: k,
+                        sign: 1.0,
+                        u: perp(pa - bodies[p.a].position),
+                    });
                 }
             }
         }
@@ -536,12 +548,12 @@ impl PinnedRods {
     /// One step of `dt` seconds with the integrator of
     /// [`PinnedOptions::projection`]; see [`Projection`].
     ///
-    /// With RATTLE the step is: `v += g dt`; a trial drift `x += v dt`,
+    /// With RATTLE the step is: `v += g dt/2`; a trial drift `x += v dt`,
     /// `θ += ω dt`; then, while a pin's gap is above the tolerance, solve
     /// `K₀ δ = −C` with the effective mass `K₀` of the configuration at the
     /// start of the step and move the positions by `M⁻¹ J₀ᵀ δ` and the
-    /// velocities by `M⁻¹ J₀ᵀ δ / dt` (the SHAKE impulse); finally the
-    /// velocity solve at the new configuration. The method is second order,
+    /// velocities by `M⁻¹ J₀ᵀ δ / dt` (the SHAKE impulse); then `v += g dt/2`
+    /// and the velocity solve at the new configuration. The method is second order,
     /// symplectic and time-reversible, so its energy error stays bounded
     /// and scales as `dt²`.
     ///
@@ -558,8 +570,14 @@ impl PinnedRods {
         }
         let g = self.options.gravity;
         let mut bodies = self.bodies.clone();
+        // The naive method kicks by the whole step; RATTLE by half a step
+        // before the drift and half after (Störmer–Verlet).
+        let first_kick = match self.options.projection {
+            Projection::None => dt,
+            Projection::Rattle { .. } => 0.5 * dt,
+        };
         for b in &mut bodies {
-            b.velocity += g * dt;
+            b.velocity += g * first_kick;
         }
         let mut iterations = 0;
         match self.options.projection {
@@ -599,6 +617,9 @@ impl PinnedRods {
                         }
                         iterations += 1;
                     }
+                }
+                for b in &mut bodies {
+                    b.velocity += g * (0.5 * dt);
                 }
                 self.project_velocities(&mut bodies);
             }
@@ -681,7 +702,9 @@ impl PinnedRods {
     pub fn angular_momentum(&self, about: DVec2) -> f64 {
         self.bodies
             .iter()
-            .map(|b| b.inertia * b.angular_velocity + (b.position - about).perp_dot(b.velocity * b.mass))
+            .map(|b| {
+                b.inertia * b.angular_velocity + (b.position - about).perp_dot(b.velocity * b.mass)
+            })
             .sum()
     }
 

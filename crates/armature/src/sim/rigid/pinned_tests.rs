@@ -8,9 +8,10 @@ fn two_rods(projection: Projection, gravity: DVec2) -> PinnedRods {
     a.angular_velocity = 2.0;
     b.velocity = DVec2::new(-0.3, 0.2);
     b.angular_velocity = -1.0;
-    let pin = Pin2 { a: 0, local_a: DVec2::new(0.5, 0.0), b: Some(1), local_b: DVec2::new(-0.5, 0.0) };
-    let mut rods = PinnedRods::new(vec![a, b], vec![pin], PinnedOptions { gravity, projection })
-        .unwrap();
+    let pin =
+        Pin2 { a: 0, local_a: DVec2::new(0.5, 0.0), b: Some(1), local_b: DVec2::new(-0.5, 0.0) };
+    let mut rods =
+        PinnedRods::new(vec![a, b], vec![pin], PinnedOptions { gravity, projection }).unwrap();
     rods.solve_velocities();
     rods
 }
@@ -117,7 +118,8 @@ fn pendulum_energy_error(dt: f64, t: f64) -> f64 {
 
 #[test]
 fn rattle_energy_error_is_second_order() {
-    let errs: Vec<f64> = [4e-3, 2e-3, 1e-3].iter().map(|&dt| pendulum_energy_error(dt, 2.0)).collect();
+    let errs: Vec<f64> =
+        [4e-3, 2e-3, 1e-3].iter().map(|&dt| pendulum_energy_error(dt, 2.0)).collect();
     let r1 = errs[0] / errs[1];
     let r2 = errs[1] / errs[2];
     eprintln!(
@@ -173,7 +175,8 @@ fn chain_of_five_stays_connected() {
 
 #[test]
 fn rattle_non_convergence_is_an_error() {
-    let mut rods = two_rods(Projection::Rattle { tolerance: 1e-300, max_iterations: 1 }, DVec2::ZERO);
+    let mut rods =
+        two_rods(Projection::Rattle { tolerance: 1e-300, max_iterations: 1 }, DVec2::ZERO);
     let before = rods.bodies().to_vec();
     match rods.step(1e-2) {
         Err(SimError::Field { field, .. }) => assert_eq!(field, "projection.max_iterations"),
@@ -186,7 +189,8 @@ fn rattle_non_convergence_is_an_error() {
 fn validation_errors() {
     let rod = Body2::rod(1.0, 1.0, DVec2::ZERO, 0.0).unwrap();
     let opts = PinnedOptions::DEFAULT;
-    let pin = Pin2 { a: 0, local_a: DVec2::new(0.5, 0.0), b: Some(1), local_b: DVec2::new(-0.5, 0.0) };
+    let pin =
+        Pin2 { a: 0, local_a: DVec2::new(0.5, 0.0), b: Some(1), local_b: DVec2::new(-0.5, 0.0) };
     let field_of = |r: Result<PinnedRods, SimError>| match r {
         Err(SimError::Field { field, .. }) => field,
         other => panic!("expected a field error, got {other:?}"),
@@ -221,7 +225,10 @@ fn validation_errors() {
     let same = Pin2 { b: Some(0), ..pin };
     assert_eq!(field_of(PinnedRods::new(vec![rod, rod], vec![same], opts)), "pins[0].b");
     let far = Pin2 { local_a: DVec2::new(0.6, 0.0), ..pin };
-    assert_eq!(field_of(PinnedRods::new(vec![rod, rod], vec![pin, pin, far], opts)), "pins[2].local_a");
+    assert_eq!(
+        field_of(PinnedRods::new(vec![rod, rod], vec![pin, pin, far], opts)),
+        "pins[2].local_a"
+    );
     let far_b = Pin2 { local_b: DVec2::new(0.0, -0.51), ..pin };
     assert_eq!(field_of(PinnedRods::new(vec![rod, rod], vec![far_b], opts)), "pins[0].local_b");
     let world = Pin2 { b: None, local_b: DVec2::new(f64::NAN, 0.0), ..pin };
@@ -277,9 +284,12 @@ fn world_pin_and_redundant_pins() {
     rod.velocity = DVec2::new(0.3, -1.0);
     rod.angular_velocity = 0.7;
     let pin = Pin2 { a: 0, local_a: DVec2::new(-0.5, 0.0), b: None, local_b: DVec2::ZERO };
-    let mut rods =
-        PinnedRods::new(vec![rod], vec![pin, pin], PinnedOptions { gravity: DVec2::ZERO, ..PinnedOptions::DEFAULT })
-            .unwrap();
+    let mut rods = PinnedRods::new(
+        vec![rod],
+        vec![pin, pin],
+        PinnedOptions { gravity: DVec2::ZERO, ..PinnedOptions::DEFAULT },
+    )
+    .unwrap();
     rods.solve_velocities();
     assert!(rods.pin_velocity_mismatch() < 1e-14);
     // The pivot's velocity is zero, so v = −ω × r: the rod turns about it.
