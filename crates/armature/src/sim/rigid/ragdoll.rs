@@ -32,8 +32,7 @@
 //!   frame; the base's world linear velocity and world angular velocity.
 
 use super::articulated::{
-    ArticulatedBody, ArticulatedOptions, ArticulatedReport, ArticulatedState, RigidLink,
-    RootJoint,
+    ArticulatedBody, ArticulatedOptions, ArticulatedReport, ArticulatedState, RigidLink, RootJoint,
 };
 use super::body::MassProperties;
 use super::contact::{Collider, Obstacle, Shape};
@@ -651,7 +650,8 @@ impl Ragdoll {
         #[allow(clippy::cast_possible_truncation, reason = "a pose is f32")]
         {
             let b = state.base;
-            pose.translations[0] = Vec3::new(b.position.x as f32, b.position.y as f32, b.position.z as f32);
+            pose.translations[0] =
+                Vec3::new(b.position.x as f32, b.position.y as f32, b.position.z as f32);
             let q = b.rotation.normalize();
             pose.rotations[0] =
                 Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32).normalize();
