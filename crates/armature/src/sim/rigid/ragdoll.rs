@@ -349,7 +349,7 @@ impl Ragdoll {
                         continue;
                     }
                     let r = radius_about(pts, a, b);
-                    if best.map_or(true, |(_, rb)| r < rb) {
+                    if best.is_none_or(|(_, rb)| r < rb) {
                         best = Some((b, r));
                     }
                 }
@@ -688,7 +688,7 @@ impl Ragdoll {
             )]
             times.push((k as f64 * dt) as f32);
         }
-        Ok(Clip::from_poses(name, &self.skeleton, &times, &poses).map_err(SimError::from)?)
+        Clip::from_poses(name, &self.skeleton, &times, &poses).map_err(SimError::from)
     }
 }
 
