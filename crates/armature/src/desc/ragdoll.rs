@@ -523,9 +523,13 @@ impl RagdollDescription {
                     .map_err(sim("model"))?;
                 let mut state = body.state().clone();
                 if pivot.is_none() {
+                    // The first rod rides on the free base: its angle turns the base.
                     state.base.position = finite3("model.top", *top)?;
+                    let a0 = angles.first().copied().unwrap_or(0.0);
+                    state.base.rotation = DQuat::from_rotation_z(a0);
+                    state.base_angular_velocity = DVec3::Z * rates.first().copied().unwrap_or(0.0);
                 }
-                for i in 0..n {
+                for i in usize::from(pivot.is_none())..n {
                     let c = body.linkage().coordinate_start(i);
                     if let Some(a) = angles.get(i) {
                         state.pose.angles[i] = *a;
@@ -537,7 +541,8 @@ impl RagdollDescription {
                 body.set_state(state).map_err(sim("model"))?;
                 body.set_obstacles(obstacles.clone());
                 let longest = lengths.iter().copied().fold(0.0, f64::max);
-                let r = radius.unwrap_or(0.04 * longest);
+                let r = radius
+                    .unwrap_or(crate::sim::rigid::articulated::CHAIN_COLLIDER_RADIUS * longest);
                 if !(r.is_finite() && r > 0.0) {
                     return Err(value("model.radius", "positive and finite", r));
                 }

@@ -81,7 +81,7 @@ mod spatial;
 
 use self::spatial::{cholesky, cholesky_solve, Mat6, SVec};
 use super::body::MassProperties;
-use super::contact::{self, Collider, ContactPoint, Obstacle};
+use super::contact::{self, Collider, ContactPoint, Obstacle, Shape};
 use crate::anim::ik::{Dof, Frame, Link, Linkage, LinkagePose};
 use crate::anim::BallSocket;
 use crate::error::SimError;
@@ -100,6 +100,10 @@ pub const CONTACT_SLOP: f64 = 1e-4;
 
 /// Approach speed (m/s) below which restitution is not applied.
 pub const RESTITUTION_SPEED: f64 = 0.05;
+
+/// The radius of a [`ArticulatedBody::planar_chain`] rod's collision
+/// capsule, as a fraction of its length.
+pub const CHAIN_COLLIDER_RADIUS: f64 = 0.04;
 
 /// How the articulated body is attached to the world.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -167,7 +171,7 @@ impl ArticulatedOptions {
         self_collision: false,
         restitution: 0.0,
         friction: 0.8,
-        iterations: 20,
+        iterations: 60,
         max_substep: 1.0 / 240.0,
         max_substeps: 64,
     };
@@ -571,7 +575,10 @@ impl ArticulatedBody {
     /// The planar chain: rods hanging along `−y` from the root, each a
     /// hinge about `+z` with a range of ±1000 rad (limits in effect off),
     /// thin uniform rods (the inertia of a solid cylinder of radius 1 % of
-    /// its length), each joint at the end of the previous rod. Motion
+    /// its length), each joint at the end of the previous rod, colliding
+    /// as capsules of radius [`CHAIN_COLLIDER_RADIUS`] × its length. With a
+    /// free root the first rod is welded to the free base (which carries
+    /// its orientation); with a fixed one it swings on its hinge. Motion
     /// stays in the plane `z = 0`.
     ///
     /// # Errors
@@ -603,7 +610,20 @@ impl ArticulatedBody {
             let across = m * (3.0 * r * r + l * l) / 12.0;
             let along = 0.5 * m * r * r;
             let offset = if i == 0 { DVec3::ZERO } else { DVec3::new(0.0, -lengths[i - 1], 0.0) };
-            let dof = Dof::hinge(DVec3::Z, -1000.0, 1000.0)?;
+            // A free chain's first rod rides on the free base, which
+            // carries its orientation.
+            let dof = if i == 0 && matches!(root, RootJoint::Free) {
+                Dof::Fixed
+            } else {
+                Dof::hinge(DVec3::Z, -1000.0, 1000.0)?
+            };
+            let capsule = Collider {
+                shape: Shape::Capsule { radius: CHAIN_COLLIDER_RADIUS * l, half_length: 0.5 * l },
+                frame: Frame {
+                    position: DVec3::new(0.0, -0.5 * l, 0.0),
+                    rotation: DQuat::IDENTITY,
+                },
+            };
             links.push(RigidLink {
                 link: Link::new(format!("rod{i}"), i.checked_sub(1), offset, dof),
                 mass: MassProperties {
@@ -612,7 +632,7 @@ impl ArticulatedBody {
                     inertia: DMat3::from_diagonal(DVec3::new(across, along, across)),
                 },
                 damping: 0.0,
-                colliders: Vec::new(),
+                colliders: vec![capsule],
             });
         }
         Self::new(links, root, options)
@@ -998,6 +1018,11 @@ impl ArticulatedBody {
                         ia.sub_outer(k.u_cols[i][a], k.u_cols[i][b], dinv.col(b)[a]);
                     }
                 }
+                // The two symmetric blocks stay symmetric in exact arithmetic;
+                // keep them so in floating point, where a stiff subtree's
+                // U·D⁻¹·Uᵀ can leave rounding of either sign.
+                ia.a = 0.5 * (ia.a + ia.a.transpose());
+                ia.c = 0.5 * (ia.c + ia.c.transpose());
                 pa = pa + ia.mul(k.c[i]);
                 for a in 0..d.dof {
                     pa += k.u_cols[i][a] * du[a];

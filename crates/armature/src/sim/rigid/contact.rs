@@ -95,6 +95,11 @@ const UNIT_TOLERANCE: f64 = 1e-6;
 /// (`0.618⁸⁰ ≈ 2·10⁻¹⁷` of the segment).
 const GOLDEN_ITERATIONS: usize = 80;
 
+/// How much deeper than its neighbours an interior sample of a capsule
+/// against a mesh obstacle must be to count as a contact point of its own,
+/// m (above the f32 rounding of the mesh queries).
+pub const MESH_DEPTH_TOLERANCE: f64 = 1e-5;
+
 /// The most sphere samples along a capsule against a mesh obstacle.
 const MAX_CAPSULE_SAMPLES: usize = 9;
 
@@ -215,12 +220,9 @@ impl Collider {
                 }
                 best
             }
-            Shape::Mesh(bvh) => bvh
-                .corners()
-                .iter()
-                .flatten()
-                .map(|v| v.as_dvec3().length())
-                .fold(0.0, f64::max),
+            Shape::Mesh(bvh) => {
+                bvh.corners().iter().flatten().map(|v| v.as_dvec3().length()).fold(0.0, f64::max)
+            }
         }
     }
 
@@ -316,7 +318,10 @@ impl Collider {
         let shape_ok = match &self.shape {
             Shape::Sphere { radius } => radius.is_finite() && *radius > 0.0,
             Shape::Capsule { radius, half_length } => {
-                radius.is_finite() && *radius > 0.0 && half_length.is_finite() && *half_length >= 0.0
+                radius.is_finite()
+                    && *radius > 0.0
+                    && half_length.is_finite()
+                    && *half_length >= 0.0
             }
             Shape::Cuboid { half_extents } => {
                 half_extents.is_finite() && half_extents.min_element() > 0.0
@@ -684,7 +689,8 @@ fn sample_points(shape: &Shape, w: &Frame, dirs: &[DVec3]) -> Vec<DVec3> {
             v.dedup();
             v.into_iter()
                 .map(|b| {
-                    let p = Vec3::new(f32::from_bits(b[0]), f32::from_bits(b[1]), f32::from_bits(b[2]));
+                    let p =
+                        Vec3::new(f32::from_bits(b[0]), f32::from_bits(b[1]), f32::from_bits(b[2]));
                     w.point(p.as_dvec3())
                 })
                 .collect()
@@ -848,7 +854,7 @@ fn vs_mesh(shape: &Shape, w: &Frame, bvh: &MeshBvh, margin: f64, bound_r: f64) -
                 let c = a + (e - a) * t;
                 #[allow(clippy::cast_possible_truncation, reason = "the mesh queries are f32")]
                 let hit = bvh.sphere_contact(c.as_vec3(), query as f32)?;
-                let normal = hit.normal.as_dvec3();
+                let normal = hit.normal.as_dvec3().normalize_or(DVec3::Y);
                 let depth = r - (c - hit.point.as_dvec3()).length();
                 Some(Candidate { point: c - normal * r, normal, depth })
             })
@@ -858,7 +864,13 @@ fn vs_mesh(shape: &Shape, w: &Frame, bvh: &MeshBvh, margin: f64, bound_r: f64) -
         for k in 0..n {
             let Some(c) = samples[k] else { continue };
             let end = k == 0 || k + 1 == n;
-            if end || (c.depth > depth(k - 1) && c.depth > depth(k + 1)) {
+            // An interior sample counts only where it is deeper than both
+            // neighbours by more than the f32 mesh queries' rounding: on a
+            // flat stretch the ends carry the contact.
+            if end
+                || (c.depth > depth(k - 1) + MESH_DEPTH_TOLERANCE
+                    && c.depth > depth(k + 1) + MESH_DEPTH_TOLERANCE)
+            {
                 v.push(c);
             }
         }
@@ -933,8 +945,7 @@ pub fn collide_pair(
     margin: f64,
     out: &mut Vec<ContactPoint>,
 ) {
-    if !(collider_a.is_valid() && collider_b.is_valid() && frame_ok(frame_a) && frame_ok(frame_b))
-    {
+    if !(collider_a.is_valid() && collider_b.is_valid() && frame_ok(frame_a) && frame_ok(frame_b)) {
         return;
     }
     let margin = clean_margin(margin);
@@ -967,11 +978,8 @@ pub fn collide_pair(
     let point = |pa: DVec3, pb: DVec3| {
         let delta = pa - pb;
         let dist = delta.length();
-        let n = if dist > 1e-14 * (1.0 + pa.abs().max_element()) {
-            delta / dist
-        } else {
-            fallback()
-        };
+        let n =
+            if dist > 1e-14 * (1.0 + pa.abs().max_element()) { delta / dist } else { fallback() };
         Candidate { point: pa - n * ra, normal: n, depth: ra + rb - dist }
     };
     let mut cands = Vec::with_capacity(2);

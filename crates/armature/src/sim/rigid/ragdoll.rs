@@ -170,7 +170,7 @@ fn quantile(values: &mut [f64], q: f64) -> f64 {
 }
 
 /// The quantile of the vertex distances taken as a limb's radius.
-pub const SKIN_RADIUS_QUANTILE: f64 = 0.75;
+pub const SKIN_RADIUS_QUANTILE: f64 = 0.5;
 
 /// The rotation taking `+y` onto the unit vector `d`.
 fn y_to(d: DVec3) -> DQuat {
@@ -284,7 +284,8 @@ impl Ragdoll {
     /// [`SKIN_RADIUS_QUANTILE`] of the vertices' distances to the bone
     /// segment (robust against the few vertices of a joint's blend region
     /// or a cap), at least `options.min_radius`. The capsule is centred on
-    /// the segment; its mass is `options.density` × its volume
+    /// the segment and its caps end at the segment's ends (its cylinder is
+    /// the segment shortened by the radius at each end); its mass is `options.density` × its volume
     /// `π r² (2h) + 4/3 π r³`. A joint with no vertices (or a bone of no
     /// length) gets a sphere of radius `min_radius` at the joint.
     ///
@@ -374,7 +375,9 @@ impl Ragdoll {
                 Some((b, radius)) => {
                     let (la, lb) = (inv * (a - frames[j].position), inv * (b - frames[j].position));
                     let axis = lb - la;
-                    let half_length = axis.length() * 0.5;
+                    // The caps end at the joints, so neighbouring limbs do not
+                    // double their overlap.
+                    let half_length = (axis.length() * 0.5 - radius).max(0.0);
                     (
                         Shape::Capsule { radius, half_length },
                         Frame { position: (la + lb) * 0.5, rotation: y_to(axis / axis.length()) },

@@ -61,12 +61,9 @@ fn reduced_and_maximal_pendulums_agree() {
         });
     }
     let projection = Projection::Rattle { tolerance: 1e-13, max_iterations: 100 };
-    let mut maximal = PinnedRods::new(
-        bodies,
-        pins,
-        PinnedOptions { gravity: GRAVITY.truncate(), projection },
-    )
-    .unwrap();
+    let mut maximal =
+        PinnedRods::new(bodies, pins, PinnedOptions { gravity: GRAVITY.truncate(), projection })
+            .unwrap();
 
     let tip = |reduced: &ArticulatedBody, maximal: &PinnedRods| {
         let frames = reduced.frames();
