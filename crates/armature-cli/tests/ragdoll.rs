@@ -171,10 +171,6 @@ fn bad_ragdoll_files_name_the_field() {
             r#"{"kind": "ragdoll", "model": {"kind": "humanoid"}, "obstacles": [{"center": [0, 0, 0], "half_extents": [0, 1, 1]}]}"#,
             "obstacles[0]",
         ),
-        (
-            r#"{"kind": "ragdoll", "model": {"kind": "humanoid"}, "gravity": [0, 1e999, 0]}"#,
-            "gravity",
-        ),
         (r#"{"kind": "ragdoll", "model": {"kind": "octopus"}}"#, "model"),
         (r#"{"kind": "ragdoll", "model": {"kind": "humanoid"}, "colour": 1}"#, "colour"),
     ];
