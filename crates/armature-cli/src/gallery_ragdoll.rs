@@ -132,9 +132,12 @@ fn rods_scene(variant: &str) -> Result<RagdollScene, CliError> {
     d.build().map_err(|err| gallery_error(DRIFT, err.to_string()))
 }
 
+/// Each formulation's name and its `(time, gap)` samples.
+pub(crate) type DriftSeries = Vec<(&'static str, Vec<[f64; 2]>)>;
+
 /// The drift of each formulation over `seconds` at the gallery's frame
 /// rate: `(time, pin separation)` per frame.
-pub(crate) fn drift(seconds: f64) -> Result<Vec<(&'static str, Vec<[f64; 2]>)>, CliError> {
+pub(crate) fn drift(seconds: f64) -> Result<DriftSeries, CliError> {
     let mut out = Vec::new();
     for variant in ["none", "rattle", "reduced"] {
         let mut scene = rods_scene(variant)?;
@@ -315,10 +318,9 @@ pub(crate) fn write(out: &Path) -> Result<String, CliError> {
     crate::export::write_file(&path, svg.as_bytes())?;
     println!("{}", path.display());
     bar.inc(1);
-    let _ = write!(
+    let _ = writeln!(
         s,
-        r#"<figure id="{TRACE}"><a href="{TRACE}.svg"><img src="{TRACE}.svg" alt="double pendulum tip path"></a><figcaption><h2>A chaotic double pendulum</h2>The tip of <code>examples/ragdoll/pendulum.json</code> over 10 s; the energy stays within {worst:.1e} J of its start.</figcaption></figure>
-"#
+        r#"<figure id="{TRACE}"><a href="{TRACE}.svg"><img src="{TRACE}.svg" alt="double pendulum tip path"></a><figcaption><h2>A chaotic double pendulum</h2>The tip of <code>examples/ragdoll/pendulum.json</code> over 10 s; the energy stays within {worst:.1e} J of its start.</figcaption></figure>"#
     );
     for e in &ENTRIES {
         bar.set_message(e.name);

@@ -729,7 +729,7 @@ impl ArticulatedBody {
                     *q,
                 ));
             }
-            *q = *q / len;
+            *q /= len;
         }
         for (i, &r) in state.rates.iter().enumerate() {
             if !r.is_finite() {
@@ -1023,12 +1023,12 @@ impl ArticulatedBody {
                 // U·D⁻¹·Uᵀ can leave rounding of either sign.
                 ia.a = 0.5 * (ia.a + ia.a.transpose());
                 ia.c = 0.5 * (ia.c + ia.c.transpose());
-                pa = pa + ia.mul(k.c[i]);
+                pa += ia.mul(k.c[i]);
                 for a in 0..d.dof {
                     pa += k.u_cols[i][a] * du[a];
                 }
             } else {
-                pa = pa + ia.mul(k.c[i]);
+                pa += ia.mul(k.c[i]);
             }
             match d.parent {
                 Some(p) => {
@@ -1276,7 +1276,7 @@ impl ArticulatedBody {
     fn check_contacts(&self, contacts: &[ContactPoint]) -> Result<(), SimError> {
         for (i, c) in contacts.iter().enumerate() {
             let ok = c.link < self.links.len()
-                && c.other.map_or(true, |o| o < self.links.len() && o != c.link)
+                && c.other.is_none_or(|o| o < self.links.len() && o != c.link)
                 && c.point.is_finite()
                 && c.normal.is_finite()
                 && (c.normal.length() - 1.0).abs() < 1e-6
