@@ -1,6 +1,6 @@
 //! Ragdolls against rapier3d 0.36 multibodies: the same 15-body humanoid
-//! (and a 60-body stack of four) falling onto a plane, both in reduced
-//! coordinates, both at the same substep.
+//! falling onto a plane, both in reduced coordinates, both at the same
+//! substep (the 60-body stack of four is in the criterion bench).
 //!
 //! The humanoid ([`humanoid`]) is the ragdoll of Chapter 21, "Modeling
 //! Techniques": bones under gravity joined at pivots, no muscles, here in
@@ -893,7 +893,9 @@ fn case(cfg: &Config, label: &str, segments: &[Segment]) -> Result<Case, BenchEr
     })
 }
 
-/// The humanoid and the four-humanoid stack, ours against rapier3d.
+/// The humanoid, ours against rapier3d. (The four-humanoid stack of 60
+/// bodies is timed by the criterion bench `benches/rigid.rs`: in rapier its
+/// free flight goes non-finite, so the two cannot be held to one another.)
 ///
 /// # Errors
 /// [`BenchError::Setup`] when a body cannot be built or stepped;
@@ -901,7 +903,6 @@ fn case(cfg: &Config, label: &str, segments: &[Segment]) -> Result<Case, BenchEr
 pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     Ok(vec![
         case(cfg, "humanoid 15 fall", &humanoid())?,
-        case(cfg, "stack 60 fall", &humanoid_stack(4))?,
     ])
 }
 
