@@ -894,8 +894,10 @@ fn case(cfg: &Config, label: &str, segments: &[Segment]) -> Result<Case, BenchEr
 }
 
 /// The humanoid, ours against rapier3d. (The four-humanoid stack of 60
-/// bodies is timed by the criterion bench `benches/rigid.rs`: in rapier its
-/// free flight goes non-finite, so the two cannot be held to one another.)
+/// bodies is timed by the criterion bench `benches/rigid.rs`: here the
+/// free-flight agreement check of the two sides' centres of mass came out
+/// NaN for it — one side goes non-finite, not yet traced — so it is not
+/// compared.)
 ///
 /// # Errors
 /// [`BenchError::Setup`] when a body cannot be built or stepped;
