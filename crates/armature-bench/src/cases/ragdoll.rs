@@ -17,7 +17,7 @@
 //!   a solid capsule's closed form ([`capsule_mass`]) placed at its capsule,
 //!   joint damping [`DAMPING`] N·m·s/rad, one capsule collider per link,
 //!   `Obstacle::Plane` y = 0; [`ArticulatedOptions::DEFAULT`] (symplectic
-//!   Euler, limits on, friction [`FRICTION`], no restitution, 20 projected
+//!   Euler, limits on, friction [`FRICTION`], no restitution, 60 projected
 //!   Gauss–Seidel iterations per substep) with `max_substep` = dt /
 //!   [`SUBSTEPS`].
 //! * rapier3d 0.36.1 (f32): one multibody (`MultibodyJointSet`, reduced
