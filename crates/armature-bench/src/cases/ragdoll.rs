@@ -903,9 +903,7 @@ fn case(cfg: &Config, label: &str, segments: &[Segment]) -> Result<Case, BenchEr
 /// [`BenchError::Setup`] when a body cannot be built or stepped;
 /// [`BenchError::Disagree`] when the free flights differ.
 pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
-    Ok(vec![
-        case(cfg, "humanoid 15 fall", &humanoid())?,
-    ])
+    Ok(vec![case(cfg, "humanoid 15 fall", &humanoid())?])
 }
 
 #[cfg(test)]
