@@ -37,7 +37,7 @@ pub(crate) const ENTRIES: [RagdollEntry; 3] = [
         name: "ragdoll-stairs",
         title: "A skinned character falling down steps",
         caption: "The built-in humanoid goes limp in mid-stride (its walk at 0.4 s, with the \
-                  walk's own joint velocities, pushed forward at 2 m/s) at the top of five \
+                  walk's own joint velocities, pushed forward at 1 m/s) at the top of five \
                   18 cm steps: one rigid body per bone sized from its skin, reduced \
                   coordinates, its hinge and swing–twist limits enforced as unilateral \
                   constraints, capsules against the steps with friction.",

@@ -37,15 +37,9 @@ fn s(p: &Path) -> &str {
 #[test]
 fn examples_bake_into_skinned_gltf() {
     let dir = scratch("examples");
-    for name in [
-        "pendulum.json",
-        "chapter21.json",
-        "drift.json",
-        "fall.json",
-        "stairs.json",
-        "chain.toml",
-        "trip.json",
-    ] {
+    for name in
+        ["pendulum.json", "chapter21.json", "drift.json", "fall.json", "stairs.json", "chain.toml"]
+    {
         let stem = name.split('.').next().unwrap();
         let out = dir.join(format!("{stem}.glb"));
         let o = armature(&["sim", &example(name), "-o", s(&out), "--seconds", "1", "--fps", "10"]);

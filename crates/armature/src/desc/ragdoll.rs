@@ -252,7 +252,7 @@ pub enum GroundDescription {
         height: f64,
     },
     /// A flight of steps going down along `direction` from `origin` (the
-    /// top step's top face), on a floor at the bottom step's level.
+    /// top step's top face), and a floor (a plane) at the foot of the flight.
     Stairs {
         /// The top of the flight.
         #[serde(default)]
@@ -630,6 +630,9 @@ impl RagdollDescription {
                     Obstacle::stairs(origin, direction, *steps, *rise, *run, *width)
                         .map_err(sim("ground"))?,
                 );
+                // The floor at the foot of the flight.
+                let floor = origin.y - *steps as f64 * rise;
+                out.push(Obstacle::plane(DVec3::Y, floor).map_err(sim("ground"))?);
             }
             GroundDescription::None => {}
         }
@@ -982,10 +985,12 @@ fn obstacle_meshes(ground: &GroundDescription, boxes: &[BoxDescription]) -> Vec<
                     Quat::from_rotation_y(yaw),
                 ));
             }
-            let c = o + d * (*steps as f64 * run + 3.0);
+            // The floor (a plane in the simulation), drawn 12 m square
+            // around the foot of the flight.
+            let c = o + d * (*steps as f64 * run);
             out.push(cuboid_mesh(
                 Vec3::new(c.x as f32, (o.y - depth) as f32 - 0.01, c.z as f32),
-                Vec3::new(3.0, 0.01, 0.5 * *width as f32 + 1.0),
+                Vec3::new(6.0, 0.01, 6.0),
                 Quat::from_rotation_y(yaw),
             ));
         }
