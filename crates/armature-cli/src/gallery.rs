@@ -85,6 +85,22 @@ pub(crate) fn run(out: &Path) -> Result<(), CliError> {
     write("index.html", &index_html(&entries, &sections))
 }
 
+/// One baked piece of a gallery section (water, ragdolls): an example
+/// description baked for `seconds` as `armature sim` bakes it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct BakedEntry {
+    /// File stem.
+    pub name: &'static str,
+    /// Heading in the index.
+    pub title: &'static str,
+    /// What to look at.
+    pub caption: &'static str,
+    /// The description (the example file's text).
+    pub file: &'static str,
+    /// Seconds baked.
+    pub seconds: f64,
+}
+
 /// Every file the gallery writes, relative to its folder.
 fn output_names(
     entries: &[Entry],

@@ -8,6 +8,7 @@
 
 use crate::error::CliError;
 use crate::export::GALLERY_FORMAT;
+use crate::gallery::BakedEntry;
 use crate::plot::{Figure, LegendKey, Marker, Plot, Shape, Stroke, GREY, INK, SERIES};
 use crate::sim_ragdoll::{self, RagdollBaked};
 use armature::desc::ragdoll::{RagdollDescription, RagdollModelDescription, RagdollScene};
@@ -16,24 +17,9 @@ use std::path::Path;
 /// Frames per second.
 pub(crate) const FPS: f64 = 30.0;
 
-/// One baked piece of the section.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct RagdollEntry {
-    /// File stem.
-    pub name: &'static str,
-    /// Heading in the index.
-    pub title: &'static str,
-    /// What to look at.
-    pub caption: &'static str,
-    /// The description (the example file's text).
-    pub file: &'static str,
-    /// Seconds baked.
-    pub seconds: f64,
-}
-
 /// The baked pieces, in gallery order.
-pub(crate) const ENTRIES: [RagdollEntry; 3] = [
-    RagdollEntry {
+pub(crate) const ENTRIES: [BakedEntry; 3] = [
+    BakedEntry {
         name: "ragdoll-stairs",
         title: "A skinned character falling down steps",
         caption: "The built-in humanoid goes limp in mid-stride (its walk at 0.4 s, with the \
@@ -44,7 +30,7 @@ pub(crate) const ENTRIES: [RagdollEntry; 3] = [
         file: include_str!("../../../examples/ragdoll/stairs.json"),
         seconds: 3.0,
     },
-    RagdollEntry {
+    BakedEntry {
         name: "ragdoll-fall",
         title: "Falling over",
         caption: "The humanoid's fall-over clip handed to the ragdoll 0.3 s in: the body keeps \
@@ -53,7 +39,7 @@ pub(crate) const ENTRIES: [RagdollEntry; 3] = [
         file: include_str!("../../../examples/ragdoll/fall.json"),
         seconds: 3.0,
     },
-    RagdollEntry {
+    BakedEntry {
         name: "ragdoll-pendulum",
         title: "A double pendulum",
         caption: "Two 1 m, 1 kg rods on hinges, released from 2 rad and 0.5 rad: chaotic, and \
@@ -93,7 +79,7 @@ fn gallery_error(name: &str, message: String) -> CliError {
 /// # Errors
 /// [`CliError::Gallery`] when the description does not build; as
 /// [`sim_ragdoll::bake`].
-pub(crate) fn bake(e: &RagdollEntry) -> Result<RagdollBaked, CliError> {
+pub(crate) fn bake(e: &BakedEntry) -> Result<RagdollBaked, CliError> {
     let scene = build(e.name, e.file)?;
     let frames = crate::sim_cmd::frames(e.seconds, FPS)?;
     sim_ragdoll::bake(Path::new(e.name), e.name, scene, frames, FPS, &mut || {})

@@ -9,6 +9,7 @@
 
 use crate::error::CliError;
 use crate::export::GALLERY_FORMAT;
+use crate::gallery::BakedEntry;
 use crate::plot::{Figure, LegendKey, Marker, Plot, Shape, Stroke, GREY, INK, SERIES};
 use crate::sim_water::{self, WaterBaked};
 use armature::desc::water::{WaterDescription, WaterModelDescription};
@@ -19,24 +20,9 @@ use std::path::Path;
 /// Frames per second.
 pub(crate) const FPS: f64 = 30.0;
 
-/// One water piece of the gallery.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct WaterEntry {
-    /// File stem.
-    pub name: &'static str,
-    /// Heading in the index.
-    pub title: &'static str,
-    /// What to look at.
-    pub caption: &'static str,
-    /// The description (the example file's text).
-    pub file: &'static str,
-    /// Seconds baked.
-    pub seconds: f64,
-}
-
 /// The pieces, in gallery order.
-pub(crate) const ENTRIES: [WaterEntry; 4] = [
-    WaterEntry {
+pub(crate) const ENTRIES: [BakedEntry; 4] = [
+    BakedEntry {
         name: "water-pond",
         title: "A pond with pebbles",
         caption: "Chapter 21's coupled oscillators: a 128 × 128 height-field wave equation \
@@ -45,7 +31,7 @@ pub(crate) const ENTRIES: [WaterEntry; 4] = [
         file: include_str!("../../../examples/water/pond.json"),
         seconds: 3.0,
     },
-    WaterEntry {
+    BakedEntry {
         name: "water-storm",
         title: "A storm building on the open sea",
         caption: "The Tessendorf FFT ocean on a 128² periodic patch, 40 m across: a Phillips \
@@ -55,7 +41,7 @@ pub(crate) const ENTRIES: [WaterEntry; 4] = [
         file: include_str!("../../../examples/water/storm.json"),
         seconds: 4.0,
     },
-    WaterEntry {
+    BakedEntry {
         name: "water-swell",
         title: "Gerstner swell",
         caption: "Four trochoidal waves (steepness Σ Qᵢ·kᵢ·Aᵢ below 1, so no loops): the \
@@ -64,7 +50,7 @@ pub(crate) const ENTRIES: [WaterEntry; 4] = [
         file: include_str!("../../../examples/water/swell.json"),
         seconds: 4.0,
     },
-    WaterEntry {
+    BakedEntry {
         name: "water-beach",
         title: "A wave breaking on a beach",
         caption: "Shallow-water equations on 160 × 40 cells of 10 cm over a beach rising at \
@@ -98,7 +84,7 @@ fn gallery_error(name: &str, message: String) -> CliError {
 ///
 /// # Errors
 /// [`CliError::Gallery`] when its description does not build (a bug).
-pub(crate) fn bake(e: &WaterEntry) -> Result<WaterBaked, CliError> {
+pub(crate) fn bake(e: &BakedEntry) -> Result<WaterBaked, CliError> {
     let d: WaterDescription =
         serde_json::from_str(e.file).map_err(|err| gallery_error(e.name, err.to_string()))?;
     let scene = d.build().map_err(|err| gallery_error(e.name, err.to_string()))?;

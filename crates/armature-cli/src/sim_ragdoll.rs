@@ -7,7 +7,8 @@
 //! glTF exporter; the ground, stairs and boxes are still nodes beside it.
 //! `.obj` and `.stl` get the last frame, skinned.
 //!
-//! The work is bounded before anything runs: `bodies × frames` at most
+//! The work is bounded before anything runs: `bodies × substeps per frame ×
+//! frames × 1000` (a substep's cost per body, in rough flops) at most
 //! [`WORK_BUDGET`] and the frames within [`Limits::max_morph_frames`].
 
 use crate::anim_cmd::BODY_COLOR;
@@ -81,8 +82,11 @@ pub(crate) fn bake(
         |e: armature::SimError| CliError::Sim { path: path.to_owned(), message: e.to_string() };
     Limits::check(
         "armature sim's work budget",
-        "bodies × frames × 1000",
-        (scene.bodies() as u64).saturating_mul(frames as u64).saturating_mul(1000),
+        "bodies × substeps per frame × frames × 1000",
+        (scene.bodies() as u64)
+            .saturating_mul(scene.substeps_for(1.0 / fps))
+            .saturating_mul(frames as u64)
+            .saturating_mul(1000),
         WORK_BUDGET,
     )
     .map_err(limit)?;

@@ -165,6 +165,10 @@ fn bad_ragdoll_files_name_the_field() {
             r#"{"kind": "ragdoll", "model": {"kind": "humanoid"}, "obstacles": [{"center": [0, 0, 0], "half_extents": [0, 1, 1]}]}"#,
             "obstacles[0]",
         ),
+        (
+            r#"{"kind": "ragdoll", "model": {"kind": "humanoid"}, "solver": {"substep": 1e-9}}"#,
+            "solver.substep",
+        ),
         (r#"{"kind": "ragdoll", "model": {"kind": "octopus"}}"#, "model"),
         (r#"{"kind": "ragdoll", "model": {"kind": "humanoid"}, "colour": 1}"#, "colour"),
     ];

@@ -48,6 +48,7 @@
 //! | `direction` | the bone's direction in its joint's frame | `[1, 0, 0]` |
 //! | `joint` | `{"kind": "hinge", "axis": [x, y, z], "min_degrees", "max_degrees"}` (the range may pass ±180°), `{"kind": "ball", "swing_degrees", "twist_degrees": [min, max]}` (a cone about the bone), or `{"kind": "fixed"}` | a hinge about `z`, ±180°: a 2-D chain in the `xy` plane |
 
+use super::value_error as value;
 use super::{DescError, DescErrorReason};
 use crate::anim::ik::{
     ik_approach, ApproachOptions, Ccd, Dls, Dof, Effector, Fabrik, Frame, IkReport, Link, Linkage,
@@ -294,10 +295,6 @@ pub struct IkSolution {
 fn rig(field: impl Into<String>) -> impl FnOnce(RigError) -> DescError {
     let field = field.into();
     move |e| DescError::new(field, DescErrorReason::Rig(e))
-}
-
-fn value(field: impl Into<String>, expected: &'static str, v: impl std::fmt::Debug) -> DescError {
-    DescError::new(field.into(), DescErrorReason::Value { expected, value: format!("{v:?}") })
 }
 
 /// A chain's skeleton and linkage.

@@ -239,6 +239,27 @@ impl fmt::Display for ShapeError {
     }
 }
 
+/// A value out of its range, named by its field, with the value given.
+pub(crate) fn value_error(
+    field: impl Into<String>,
+    expected: &'static str,
+    v: impl std::fmt::Debug,
+) -> DescError {
+    DescError::new(field.into(), DescErrorReason::Value { expected, value: format!("{v:?}") })
+}
+
+/// The [`SimError`] of building the object at `at`, as a [`DescError`]: a
+/// parameter error names its parameter under `at` (`model.grid.speed`).
+pub(crate) fn sim_error(at: &str) -> impl Fn(SimError) -> DescError + '_ {
+    move |e| {
+        let field = match &e {
+            SimError::Parameter(p) => format!("{at}.{}", p.name()),
+            _ => at.to_owned(),
+        };
+        DescError::new(field, DescErrorReason::Sim(e))
+    }
+}
+
 /// The first field that is `present` but not `allowed` for `kind`, as an error.
 pub(crate) fn check_fields(
     kind: &'static str,

@@ -59,7 +59,8 @@
 //! | `chain` | `lengths`, `masses` (one per rod), `angles`, `rates` (one per hinge; optional), `pivot` `[x,y,z]` (a fixed pivot; without it the chain is free, its top at `top`), `top`, `radius` (drawing) | —, —, zeros, zeros, none, `[0, 2, 0]`, 4 % of the longest rod |
 //! | `pinned_rods` | `rods` `[{"length", "mass", "center" [x,y], "angle", "velocity" [x,y], "angular_velocity"}]`, `pins` `[{"a", "at_a" [x,y], "b", "at_b" [x,y]}]` (`at_*` in the rod's frame, `x` along it; without `b`, `at_b` is a fixed world point), `projection` (`"none"` \| `"rattle"`), `tolerance` | —, —, `"rattle"`, 1e-12 |
 
-use super::{DescError, DescErrorReason};
+use super::DescError;
+use super::{sim_error as sim, value_error as value};
 use crate::anim::ik::Frame;
 use crate::anim::{
     humanoid, skin_lbs, skinning_palette, Clip, Joint, JointLimit, Pose, Skeleton, SkinWeights,
@@ -403,20 +404,6 @@ impl std::fmt::Debug for RagdollScene {
     }
 }
 
-fn sim(at: &str) -> impl Fn(SimError) -> DescError + '_ {
-    move |e| {
-        let field = match &e {
-            SimError::Parameter(p) => format!("{at}.{}", p.name()),
-            _ => at.to_owned(),
-        };
-        DescError::new(field, DescErrorReason::Sim(e))
-    }
-}
-
-fn value(field: impl Into<String>, expected: &'static str, v: impl std::fmt::Debug) -> DescError {
-    DescError::new(field.into(), DescErrorReason::Value { expected, value: format!("{v:?}") })
-}
-
 fn finite3(field: &str, v: [f64; 3]) -> Res<DVec3> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(DVec3::from_array(v))
@@ -653,8 +640,8 @@ impl RagdollDescription {
 impl SolverDescription {
     fn options(&self, gravity: DVec3) -> Res<ArticulatedOptions> {
         let d = ArticulatedOptions::DEFAULT;
-        if !(self.substep.is_finite() && self.substep > 0.0 && self.substep <= 0.05) {
-            return Err(value("solver.substep", "in (0, 0.05] s", self.substep));
+        if !(self.substep.is_finite() && (MIN_SUBSTEP..=0.05).contains(&self.substep)) {
+            return Err(value("solver.substep", "in [1e-4, 0.05] s", self.substep));
         }
         if !(1..=1000).contains(&self.iterations) {
             return Err(value("solver.iterations", "in 1..=1000", self.iterations));
@@ -681,6 +668,10 @@ impl SolverDescription {
         })
     }
 }
+
+/// The finest substep a description may ask for, s: finer than any
+/// ragdoll needs, and it bounds the work of one frame.
+pub const MIN_SUBSTEP: f64 = 1e-4;
 
 /// The longest frame [`RagdollScene::step`] takes, s (a frame of 4 fps).
 pub const MAX_FRAME_STEP: f64 = 0.25;
@@ -753,6 +744,18 @@ impl RagdollScene {
             Model::Chain { .. } => "chain",
             Model::Pinned { .. } => "pinned_rods",
         }
+    }
+
+    /// How many substeps a frame of `dt` seconds takes (for work budgets):
+    /// the articulated models' `⌈dt / substep⌉`, one per call for pinned rods.
+    #[must_use]
+    pub fn substeps_for(&self, dt: f64) -> u64 {
+        let substep = match &self.model {
+            Model::Humanoid(r) => r.body().options().max_substep,
+            Model::Chain { body, .. } => body.options().max_substep,
+            Model::Pinned { .. } => crate::sim::rigid::MAX_RIGID_STEP,
+        };
+        (dt / substep).ceil().max(1.0) as u64
     }
 
     /// How many rigid bodies are simulated.

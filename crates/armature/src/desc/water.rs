@@ -111,6 +111,7 @@
 //! [`ShallowOptions`]: crate::sim::water::ShallowOptions
 //! [`ShallowOptions::DEFAULT`]: crate::sim::water::ShallowOptions::DEFAULT
 
+use super::{sim_error as sim, value_error as value};
 use super::{DescError, DescErrorReason};
 use crate::error::SimError;
 use crate::limits::Limits;
@@ -468,20 +469,6 @@ impl std::fmt::Debug for WaterScene {
 }
 
 type Res<T> = Result<T, DescError>;
-
-fn sim(at: &str) -> impl Fn(SimError) -> DescError + '_ {
-    move |e| {
-        let field = match &e {
-            SimError::Parameter(p) => format!("{at}.{}", p.name()),
-            _ => at.to_owned(),
-        };
-        DescError::new(field, DescErrorReason::Sim(e))
-    }
-}
-
-fn value(field: impl Into<String>, expected: &'static str, v: impl std::fmt::Debug) -> DescError {
-    DescError::new(field.into(), DescErrorReason::Value { expected, value: format!("{v:?}") })
-}
 
 impl WaterDescription {
     /// Build the scene. A `harmonic` model with a `map` needs the folder the

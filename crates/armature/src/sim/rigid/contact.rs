@@ -214,8 +214,8 @@ impl Collider {
                 let mut best = 0.0_f64;
                 for (x, r) in rims(stack) {
                     // |C + r·u|² over unit u ⊥ A is largest at u along C⊥.
-                    let c = s.origin + s.axis * x;
-                    let perp = (c - s.axis * c.dot(s.axis)).length();
+                    let c = s.frame.origin + s.frame.axis * x;
+                    let perp = (c - s.frame.axis * c.dot(s.frame.axis)).length();
                     best = best.max((c.length_squared() + r * r + 2.0 * r * perp).sqrt());
                 }
                 best
@@ -272,8 +272,8 @@ impl Collider {
                     r = r.max(rr);
                 }
                 (lo <= hi).then(|| CapsuleProxy {
-                    center: s.origin + s.axis * (0.5 * (lo + hi)),
-                    axis: s.axis,
+                    center: s.frame.origin + s.frame.axis * (0.5 * (lo + hi)),
+                    axis: s.frame.axis,
                     half_length: 0.5 * (hi - lo),
                     radius: r,
                 })
@@ -563,71 +563,49 @@ fn segment_of(shape: &Shape, w: &Frame) -> Option<(DVec3, DVec3, f64)> {
     }
 }
 
-/// The axes of a lathe's frustum stack, in the collider's frame.
+/// The axes of a lathe's frustum stack, in the collider's frame: the
+/// lathe's own axis frame and sweep.
 struct LatheAxes {
-    origin: DVec3,
-    axis: DVec3,
-    e1: DVec3,
-    e2: DVec3,
-    sweep: (f64, f64),
-    full: bool,
+    frame: crate::surface::lathe::Frame,
+    sweep: crate::surface::lathe::Sweep,
 }
 
 impl LatheAxes {
     fn of(stack: &FrustumStack) -> Self {
-        Self {
-            origin: stack.origin(),
-            axis: stack.axis(),
-            e1: stack.reference(),
-            e2: stack.binormal(),
-            sweep: stack.sweep(),
-            full: stack.is_full_sweep(),
-        }
-    }
-
-    fn rim_point(&self, x: f64, r: f64, theta: f64) -> DVec3 {
-        let (s, c) = theta.sin_cos();
-        self.origin + self.axis * x + (self.e1 * c + self.e2 * s) * r
-    }
-
-    fn in_sweep(&self, theta: f64) -> bool {
-        if self.full {
-            return true;
-        }
-        let span = self.sweep.1 - self.sweep.0;
-        let d = (theta - self.sweep.0).rem_euclid(std::f64::consts::TAU);
-        d <= span + 1e-12 || d >= std::f64::consts::TAU - 1e-12
+        let (frame, sweep) = stack.placement();
+        Self { frame, sweep }
     }
 
     /// The points of the rim `(x, r)` (within the sweep) least along `f`
     /// (a direction in the collider's frame): one, or four spread over the
     /// sweep when `f` is along the axis (the whole rim is then extreme).
     fn extreme(&self, x: f64, r: f64, f: DVec3, pts: &mut Vec<DVec3>) {
+        let (frame, sweep) = (&self.frame, &self.sweep);
         if r <= 0.0 {
-            pts.push(self.origin + self.axis * x);
+            pts.push(frame.origin + frame.axis * x);
             return;
         }
-        let (a, b) = (f.dot(self.e1), f.dot(self.e2));
+        let (a, b) = (f.dot(frame.e1), f.dot(frame.e2));
         if a.hypot(b) <= 1e-12 * f.length() {
-            let (t0, t1) = self.sweep;
-            let n = if self.full { 4 } else { 3 };
+            let (t0, t1) = (sweep.start, sweep.end);
+            let n = if sweep.full { 4 } else { 3 };
             for k in 0..n {
                 #[allow(clippy::cast_precision_loss, reason = "k < 4")]
-                let t = if self.full {
+                let t = if sweep.full {
                     t0 + (t1 - t0) * (k as f64) / 4.0
                 } else {
                     t0 + (t1 - t0) * (k as f64) / 2.0
                 };
-                pts.push(self.rim_point(x, r, t));
+                pts.push(frame.point(x, r, t));
             }
             return;
         }
         let theta = (-b).atan2(-a);
-        if self.in_sweep(theta) {
-            pts.push(self.rim_point(x, r, theta));
+        if sweep.contains(theta) {
+            pts.push(frame.point(x, r, theta));
         } else {
-            let p0 = self.rim_point(x, r, self.sweep.0);
-            let p1 = self.rim_point(x, r, self.sweep.1);
+            let p0 = frame.point(x, r, sweep.start);
+            let p1 = frame.point(x, r, sweep.end);
             pts.push(if p0.dot(f) <= p1.dot(f) { p0 } else { p1 });
         }
     }

@@ -326,42 +326,10 @@ impl FrustumStack {
         self.closed
     }
 
-    /// A point on the axis, where the chords' `x = 0` lies (the lathe's
-    /// [`Lathe::origin`]).
-    #[must_use]
-    pub fn origin(&self) -> DVec3 {
-        self.frame.origin
-    }
-
-    /// The unit axis direction `A` the chords' `x` is measured along (the
-    /// lathe's [`Lathe::axis`]).
-    #[must_use]
-    pub fn axis(&self) -> DVec3 {
-        self.frame.axis
-    }
-
-    /// The unit direction of angle 0, `E1` (the lathe's [`Lathe::reference`]).
-    #[must_use]
-    pub fn reference(&self) -> DVec3 {
-        self.frame.e1
-    }
-
-    /// `E2 = A × E1`, the direction of angle π/2 (the lathe's [`Lathe::binormal`]).
-    #[must_use]
-    pub fn binormal(&self) -> DVec3 {
-        self.frame.e2
-    }
-
-    /// The sweep `(θ0, θ1)` in radians (the lathe's [`Lathe::sweep`]).
-    #[must_use]
-    pub fn sweep(&self) -> (f64, f64) {
-        (self.sweep.start, self.sweep.end)
-    }
-
-    /// Whether the sweep is a full turn.
-    #[must_use]
-    pub fn is_full_sweep(&self) -> bool {
-        self.sweep.full
+    /// The lathe's axis frame and sweep, which place the chords' `(x, r)`
+    /// in space (for the rigid-body contacts of a lathe limb).
+    pub(crate) fn placement(&self) -> (super::Frame, super::Sweep) {
+        (self.frame, self.sweep)
     }
 
     /// The meridian chords `(x, r) → (x, r)` of the frusta, in profile order.
