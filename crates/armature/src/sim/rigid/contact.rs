@@ -13,9 +13,9 @@
 //!   set of points within `radius` of the segment from `−half_length·ŷ` to
 //!   `+half_length·ŷ`; [`Shape::Cuboid`] is centred, with its edges along
 //!   the axes; [`Shape::Lathe`] is a lathe's conservative [`FrustumStack`]
-//!   whose axis, origin and reference directions ([`FrustumStack::axis`],
-//!   [`FrustumStack::origin`], …) are read as coordinates of the collider's
-//!   frame; [`Shape::Mesh`] is a mesh limb, whose triangles' corners
+//!   whose lathe frame (axis, origin and reference directions, taken from
+//!   the [`Lathe`](crate::surface::Lathe) it was built from) is read in
+//!   coordinates of the collider's frame; [`Shape::Mesh`] is a mesh limb, whose triangles' corners
 //!   ([`MeshBvh::corners`], `f32`, widened to `f64`) are in the collider's
 //!   frame.
 //! * A **collider** is placed in its link by [`Collider::frame`]; a link
