@@ -46,6 +46,20 @@ impl CurveData {
         Self { degree, knots, points, weights }
     }
 
+    /// The same curve with its knots mapped affinely onto `[lo, hi]`.
+    ///
+    /// # Panics
+    /// If `lo >= hi`.
+    #[must_use]
+    pub fn on_domain(mut self, lo: f64, hi: f64) -> Self {
+        assert!(lo < hi, "empty domain");
+        let (a, b) = self.domain();
+        for k in &mut self.knots {
+            *k = lo + (*k - a) / (b - a) * (hi - lo);
+        }
+        self
+    }
+
     /// The benchmark curve of the curve cases: degree 3, 50 control points.
     #[must_use]
     pub fn cubic50() -> Self {

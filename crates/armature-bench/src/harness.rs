@@ -101,10 +101,31 @@ pub const PEAK_FLOP_PER_NS: f64 = {
 /// "few ns per point" of a hand-vectorised bound.
 pub const AVX2_FMA_FLOP_PER_NS: f64 = peak_flop_per_ns(4.0, true);
 
-/// The compute bound of `flops` operations at [`PEAK_FLOP_PER_NS`], in ns.
+/// `f64` lanes and FMA of the evaluators in this run: the build's
+/// ([`build_simd`]), or AVX2 + FMA where `armature::simd` dispatches to it
+/// (detected at run time; `ARMATURE_SIMD=scalar` turns it off).
+#[must_use]
+pub fn run_simd() -> (f64, bool) {
+    match armature::simd::level() {
+        armature::simd::SimdLevel::Avx2Fma => {
+            let (lanes, _) = build_simd();
+            (lanes.max(4.0), true)
+        }
+        _ => build_simd(),
+    }
+}
+
+/// The peak of this run's evaluators ([`run_simd`]), flop per ns.
+#[must_use]
+pub fn run_peak_flop_per_ns() -> f64 {
+    let (lanes, fma) = run_simd();
+    peak_flop_per_ns(lanes, fma)
+}
+
+/// The compute bound of `flops` operations at [`run_peak_flop_per_ns`], in ns.
 #[must_use]
 pub fn bound_ns(flops: f64) -> f64 {
-    flops / PEAK_FLOP_PER_NS
+    flops / run_peak_flop_per_ns()
 }
 
 /// Run-wide settings.
@@ -405,11 +426,15 @@ pub fn run_case(mut case: Case, runs: usize) -> Outcome {
         note: {
             let bound = case.flops.map(|f| {
                 format!(
-                    "{f:.0} flop per evaluation; compute bound {:.2} ns at this build's \
-                     {PEAK_FLOP_PER_NS:.1} flop/ns, {:.2} ns at {AVX2_FMA_FLOP_PER_NS:.1} flop/ns \
-                     (AVX2+FMA)",
+                    "{f:.0} flop per evaluation; compute bound {:.2} ns at this run's \
+                     {:.1} flop/ns ({}), {:.2} ns at the build's {PEAK_FLOP_PER_NS:.1} flop/ns, \
+                     {:.2} ns at {AVX2_FMA_FLOP_PER_NS:.1} flop/ns (AVX2+FMA); ours {:.1}x the bound",
                     bound_ns(f),
-                    f / AVX2_FMA_FLOP_PER_NS
+                    run_peak_flop_per_ns(),
+                    armature::simd::level(),
+                    f / PEAK_FLOP_PER_NS,
+                    f / AVX2_FMA_FLOP_PER_NS,
+                    ours.median / bound_ns(f),
                 )
             });
             match (bound, case.measured.take()) {
@@ -432,15 +457,15 @@ pub fn table(outcomes: &[Outcome], runs: usize) -> String {
         .unwrap_or(4)
         .max(4);
     let mut s = format!(
-        "{:<w$}  {:>9}  {:<pw$}  {:>9}  {:>8}  {:>13}  {:>8}\n",
-        "case", "ours ns", "peer", "peer ns", "speedup", "spread o/p", "bound ns"
+        "{:<w$}  {:>9}  {:<pw$}  {:>9}  {:>8}  {:>13}  {:>8}  {:>7}\n",
+        "case", "ours ns", "peer", "peer ns", "speedup", "spread o/p", "bound ns", "x bound"
     );
-    s.push_str(&format!("{}\n", "-".repeat(w + pw + 65)));
+    s.push_str(&format!("{}\n", "-".repeat(w + pw + 74)));
     let dash = "-".to_owned();
     for o in outcomes {
         let r = &o.record;
         s.push_str(&format!(
-            "{:<w$}  {:>9.2}  {:<pw$}  {:>9}  {:>8}  {:>5.0}%/{:>5}  {:>8}\n",
+            "{:<w$}  {:>9.2}  {:<pw$}  {:>9}  {:>8}  {:>5.0}%/{:>5}  {:>8}  {:>7}\n",
             r.case,
             r.ours_ns,
             r.peer.as_ref().unwrap_or(&dash),
@@ -449,18 +474,20 @@ pub fn table(outcomes: &[Outcome], runs: usize) -> String {
             100.0 * o.ours.spread(),
             o.peer.map_or(dash.clone(), |p| format!("{:.0}%", 100.0 * p.spread())),
             o.flops.map_or(dash.clone(), |f| format!("{:.2}", bound_ns(f))),
+            o.flops.map_or(dash.clone(), |f| format!("{:.1}x", r.ours_ns / bound_ns(f))),
         ));
     }
     s.push_str(&format!(
         "\nns = median nanoseconds per evaluation over {runs} runs; \
          spread = (slowest - fastest) / median, ours/peer;\n\
-         bound = our hand-counted flops per evaluation [in brackets below] at this build's \
-         peak, {PEAK_FLOP_PER_NS:.1} flop/ns\n(two pipes of {lanes} f64 lanes{fma} at \
-         {REF_GHZ} GHz); with AVX2+FMA the core's peak is {AVX2_FMA_FLOP_PER_NS:.1} flop/ns, \
-         bounds {:.1}x lower.\n",
-        AVX2_FMA_FLOP_PER_NS / PEAK_FLOP_PER_NS,
-        lanes = build_simd().0,
-        fma = if build_simd().1 { ", FMA" } else { ", no FMA" },
+         bound = our hand-counted flops per evaluation [in brackets below] at this run's \
+         peak, {:.1} flop/ns\n(the evaluators' SIMD level: {level}, detected at run time; \
+         two pipes of {lanes} f64 lanes{fma} at {REF_GHZ} GHz; the build alone: \
+         {PEAK_FLOP_PER_NS:.1} flop/ns); x bound = ours / bound.\n",
+        run_peak_flop_per_ns(),
+        level = armature::simd::level(),
+        lanes = run_simd().0,
+        fma = if run_simd().1 { ", FMA" } else { ", no FMA" },
     ));
     for o in outcomes {
         s.push_str(&format!("  {}: {}", o.record.case, o.note));

@@ -100,6 +100,7 @@ pub mod math;
 pub mod mesh;
 pub mod rng;
 pub mod sim;
+pub mod simd;
 pub mod surface;
 pub(crate) mod validate;
 

@@ -45,6 +45,14 @@ pub trait Vector:
     fn lerp_to(self, other: Self, t: f64) -> Self {
         self + (other - self) * t
     }
+    /// `acc + self·s`, each coordinate with one rounding (`f64::mul_add`)
+    /// where the type provides it (the glam vectors do). Fast only in code
+    /// compiled with FMA ([`crate::simd`]); elsewhere `mul_add` is a library
+    /// call. The default rounds twice.
+    #[inline(always)]
+    fn mul_add_fused(self, s: f64, acc: Self) -> Self {
+        acc + self * s
+    }
 }
 
 /// A control point of a (possibly rational) curve or surface.
@@ -69,6 +77,10 @@ pub trait ControlPoint: Vector {
 
 impl Vector for DVec2 {
     const ZERO: Self = DVec2::ZERO;
+    #[inline(always)]
+    fn mul_add_fused(self, s: f64, acc: Self) -> Self {
+        DVec2::new(self.x.mul_add(s, acc.x), self.y.mul_add(s, acc.y))
+    }
     const DIM: usize = 2;
     #[inline]
     fn dot(self, o: Self) -> f64 {
@@ -89,6 +101,10 @@ impl Vector for DVec2 {
 
 impl Vector for DVec3 {
     const ZERO: Self = DVec3::ZERO;
+    #[inline(always)]
+    fn mul_add_fused(self, s: f64, acc: Self) -> Self {
+        DVec3::new(self.x.mul_add(s, acc.x), self.y.mul_add(s, acc.y), self.z.mul_add(s, acc.z))
+    }
     const DIM: usize = 3;
     #[inline]
     fn dot(self, o: Self) -> f64 {
@@ -110,6 +126,15 @@ impl Vector for DVec3 {
 
 impl Vector for DVec4 {
     const ZERO: Self = DVec4::ZERO;
+    #[inline(always)]
+    fn mul_add_fused(self, s: f64, acc: Self) -> Self {
+        DVec4::new(
+            self.x.mul_add(s, acc.x),
+            self.y.mul_add(s, acc.y),
+            self.z.mul_add(s, acc.z),
+            self.w.mul_add(s, acc.w),
+        )
+    }
     const DIM: usize = 4;
     #[inline]
     fn dot(self, o: Self) -> f64 {

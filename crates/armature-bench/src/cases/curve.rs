@@ -1,12 +1,17 @@
 //! Curve evaluation against curvo 0.3.3.
 //!
-//! All cases use [`CurveData::cubic50`] (degree 3, 50 control points,
+//! The main cases use [`CurveData::cubic50`] (degree 3, 50 control points,
 //! non-uniform clamped knots with one double knot, weights in `[0.5, 2)`),
 //! built once in each library from the same numbers, and the same parameters:
 //! `n` values uniform in the domain, in random order (`random-u`: the honest
 //! case for span search, whose branches cannot be predicted) and the same
 //! values sorted (`sorted-u`: sampling order, where curvo's span-caching
 //! evaluator applies).
+//!
+//! Three more curves, mapped onto the domain `[-3, 17]`, get the `point`
+//! and `points_into` cases with their shape in the name: `p3 256-knots`
+//! (260 control points), `p5` (degree 5, 50 control points) and
+//! `p3 8-knots` (12 control points).
 //!
 //! Before any timing, each pair of batches is checked to agree to
 //! [`AGREEMENT_TOL`](crate::harness::AGREEMENT_TOL) relative on every
@@ -30,6 +35,8 @@ const PARAM_SEED: u64 = 0x5EED_0001;
 
 /// Shared inputs of the curve cases.
 struct Inputs {
+    /// Inserted into the case names (empty for the main curve).
+    label: &'static str,
     ours: Rc<NurbsCurve3>,
     peer: Rc<Curvo>,
     random: Rc<[f64]>,
@@ -45,12 +52,13 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     let data = CurveData::cubic50();
     let random: Rc<[f64]> = random_params(cfg.n(), data.domain(), PARAM_SEED).into();
     let inputs = Inputs {
+        label: "",
         ours: Rc::new(data.armature()),
         peer: Rc::new(data.curvo()),
         sorted: sorted(&random).into(),
         random,
     };
-    Ok(vec![
+    let mut out = vec![
         point(&inputs, false)?,
         point(&inputs, true)?,
         points_into(&inputs, false)?,
@@ -59,7 +67,29 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
         point_d1(&inputs, true)?,
         basis(&inputs, false),
         basis(&inputs, true),
-    ])
+    ];
+    // More shapes of knot vector: many knots (where a bisecting span search
+    // would be deep), a higher degree, a short vector, on a domain that is
+    // not [0, 1].
+    for (label, degree, count, seed) in [
+        (" p3 256-knots", 3, 260, 0x00A2_3A70_2E01_u64),
+        (" p5", 5, 50, 0x00A2_3A70_2E02),
+        (" p3 8-knots", 3, 12, 0x00A2_3A70_2E03),
+    ] {
+        let data = CurveData::rational(degree, count, seed).on_domain(-3.0, 17.0);
+        let random: Rc<[f64]> = random_params(cfg.n(), data.domain(), PARAM_SEED).into();
+        let inputs = Inputs {
+            label,
+            ours: Rc::new(data.armature()),
+            peer: Rc::new(data.curvo()),
+            sorted: sorted(&random).into(),
+            random,
+        };
+        out.push(point(&inputs, false)?);
+        out.push(points_into(&inputs, false)?);
+        out.push(points_into(&inputs, true)?);
+    }
+    Ok(out)
 }
 
 fn order(sorted: bool) -> &'static str {
@@ -85,7 +115,7 @@ fn v3(v: &Vector3<f64>) -> [f64; 3] {
 /// `C(u)`: armature `NurbsCurve::point` against curvo `NurbsCurve::point_at`,
 /// one call per parameter.
 fn point(inp: &Inputs, is_sorted: bool) -> Result<Case, BenchError> {
-    let name = format!("curve/point {}", order(is_sorted));
+    let name = format!("curve/point{} {}", inp.label, order(is_sorted));
     let params = if is_sorted { inp.sorted.clone() } else { inp.random.clone() };
     let ours_pts: Vec<[f64; 3]> = params.iter().map(|&u| a3(inp.ours.point(u))).collect();
     let peer_pts: Vec<[f64; 3]> = params.iter().map(|&u| p3(&inp.peer.point_at(u))).collect();
@@ -127,7 +157,7 @@ fn point(inp: &Inputs, is_sorted: bool) -> Result<Case, BenchError> {
 /// `CurveEvaluator::point_at`, and for random ones curvo's plain `point_at`
 /// (the evaluator's cache cannot help there).
 fn points_into(inp: &Inputs, is_sorted: bool) -> Result<Case, BenchError> {
-    let name = format!("curve/points_into {}", order(is_sorted));
+    let name = format!("curve/points_into{} {}", inp.label, order(is_sorted));
     let params = if is_sorted { inp.sorted.clone() } else { inp.random.clone() };
     let n = params.len();
     let mut ours_pts = vec![DVec3::ZERO; n];

@@ -27,7 +27,8 @@
 use crate::fixtures::SurfaceData;
 use crate::harness::{BenchError, Case, Config, Peer};
 use armature::mesh::{
-    par_tessellate, stripify_grid, tessellate, Mesh, StripForm, TessellationOptions,
+    par_tessellate, stripify_grid, tessellate, DeviationMeasure, Mesh, StripForm,
+    TessellationOptions,
 };
 use armature::surface::NurbsSurface;
 use curvo::prelude::{AdaptiveTessellationOptions, NurbsSurface3D, Tessellation as _};
@@ -92,13 +93,26 @@ fn setup(e: impl std::fmt::Display) -> BenchError {
 pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     let fx = fixture()?;
     let n = if cfg.quick { 100 } else { 1000 };
-    let mut out = vec![uniform(&fx, n)?, uniform_par(&fx, n)?];
+    let mut out = vec![
+        uniform(&fx, n, DeviationMeasure::AllCells)?,
+        uniform(&fx, n, DeviationMeasure::EveryNthRow(SAMPLED_ROWS))?,
+        uniform(&fx, n, DeviationMeasure::Skip)?,
+        uniform_par(&fx, n)?,
+    ];
     out.push(adaptive(fx)?);
     Ok(out)
 }
 
-fn uniform(fx: &Fixture, n: usize) -> Result<Case, BenchError> {
-    let opts = TessellationOptions::uniform(n - 1, n - 1);
+/// The row stride of the `deviation 1/16 rows` case.
+const SAMPLED_ROWS: usize = 16;
+
+fn uniform(fx: &Fixture, n: usize, deviation: DeviationMeasure) -> Result<Case, BenchError> {
+    let opts = TessellationOptions::uniform(n - 1, n - 1).with_deviation(deviation);
+    let (suffix, measured) = match deviation {
+        DeviationMeasure::EveryNthRow(k) => (format!(", deviation 1/{k} rows"), "every"),
+        DeviationMeasure::Skip => (", no deviation".to_owned(), "no"),
+        _ => (String::new(), "all"),
+    };
     let mut mesh = Mesh::new();
     let t = tessellate(&fx.ours, &opts, &mut mesh).map_err(setup)?;
     let ct = fx.peer.regular_tessellate(n - 1, n - 1);
@@ -140,7 +154,8 @@ fn uniform(fx: &Fixture, n: usize) -> Result<Case, BenchError> {
         .map_err(|e| setup(format!("meshopt: {e:?}")))?
         .len();
     let note = format!(
-        "tessellate(uniform({m}, {m})) into a reused Mesh vs regular_tessellate({m}, {m}); \
+        "tessellate(uniform({m}, {m})) into a reused Mesh, chord deviation measured on {measured} \
+         cell rows{suffix} ({mc} of {cells} cells, max {dev:.3e}) vs regular_tessellate({m}, {m}); \
          per vertex. Index counts: list {list} (6 per cell), our restart strip {restart} \
          ({:.3} of the list), our degenerate strip {degenerate} ({:.3}), meshopt::stripify \
          of our list {meshopt} with restart ({:.3}), {meshopt_deg} without ({:.3})",
@@ -148,12 +163,15 @@ fn uniform(fx: &Fixture, n: usize) -> Result<Case, BenchError> {
         degenerate as f64 / list as f64,
         meshopt as f64 / list as f64,
         meshopt_deg as f64 / list as f64,
+        mc = t.measured_cells,
+        cells = t.cells,
+        dev = t.max_deviation,
         m = n - 1,
     );
     let s = fx.ours.clone();
     let p = fx.peer.clone();
     Ok(Case {
-        name: format!("tess/uniform {n}x{n}"),
+        name: format!("tess/uniform {n}x{n}{suffix}"),
         note,
         evals: n * n,
         flops: None,

@@ -7,9 +7,89 @@
 use crate::error::CurveError;
 use crate::error::ParameterError;
 
-/// Up to this many interior knots, [`KnotVector::find_span`] counts instead
-/// of bisecting.
-const LINEAR_SPAN_SEARCH: usize = 64;
+/// Up to this many interior knots, [`KnotVector::find_span`] counts them
+/// (branch-free, vectorised); above it, it looks the parameter up in a
+/// [`SpanTable`].
+const LINEAR_SPAN_SEARCH: usize = 16;
+
+/// Above this many knots in one table bucket, the bucket is bisected
+/// instead of counted.
+const BUCKET_LINEAR: usize = 16;
+
+/// The most buckets of a [`SpanTable`] (4 bytes each).
+const MAX_BUCKETS: usize = 1 << 16;
+
+/// A lookup table for the span search of long knot vectors: the domain cut
+/// into equal buckets, each holding the number of interior knots that fall
+/// into earlier buckets.
+///
+/// With `bucket(x) = min(⌊(x − a)·scale⌋, B − 1)`, which is monotone in `x`
+/// in floating point as well, every interior knot in an earlier bucket than
+/// `u`'s is below `u` and every knot in a later one is above it. So the
+/// count of knots `≤ u` is `start[bucket(u)]` plus a count over the knots of
+/// that one bucket, exact whatever the rounding of the bucket formula. With
+/// about two buckets per interior knot a bucket holds 0–2 knots on typical
+/// vectors (spans varying 20 : 1 included); a bucket that a cluster of knots
+/// fills is bisected, so no knot count falls off a cliff.
+#[derive(Debug, Clone, PartialEq)]
+struct SpanTable {
+    /// The domain start `a`.
+    lo: f64,
+    /// `B / (b − a)`.
+    scale: f64,
+    /// `start[k]`: the number of interior knots in buckets before `k`;
+    /// `B + 1` entries, the last one the interior count.
+    start: Box<[u32]>,
+}
+
+impl SpanTable {
+    /// The table for the interior knots `interior` of a domain `[a, b]`.
+    fn new(interior: &[f64], a: f64, b: f64) -> Self {
+        let buckets = (2 * interior.len()).clamp(1, MAX_BUCKETS);
+        let scale = buckets as f64 / (b - a);
+        let mut table = Self { lo: a, scale, start: vec![0; buckets + 1].into_boxed_slice() };
+        let mut k = 0;
+        for (bucket, slot) in table.start.iter_mut().enumerate() {
+            while k < interior.len() && table_bucket(a, scale, buckets, interior[k]) < bucket {
+                k += 1;
+            }
+            *slot = u32::try_from(k).unwrap_or(u32::MAX);
+        }
+        table
+    }
+
+    /// The bucket of `u`.
+    #[inline(always)]
+    fn bucket(&self, u: f64) -> usize {
+        table_bucket(self.lo, self.scale, self.start.len() - 1, u)
+    }
+
+    /// The number of interior knots `≤ u` (`u` not NaN).
+    #[inline(always)]
+    fn count_le(&self, interior: &[f64], u: f64) -> usize {
+        let b = self.bucket(u);
+        let (first, last) = (self.start[b] as usize, self.start[b + 1] as usize);
+        let knots = &interior[first..last];
+        first
+            + if knots.len() <= BUCKET_LINEAR {
+                knots.iter().map(|&k| usize::from(k <= u)).sum::<usize>()
+            } else {
+                knots.partition_point(|&k| k <= u)
+            }
+    }
+}
+
+/// `min(⌊(x − a)·scale⌋, buckets − 1)`, with values below `a` in bucket 0
+/// (`as` saturates).
+#[inline(always)]
+#[expect(
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss,
+    reason = "`as` saturates: negative values go to bucket 0, large ones to the last"
+)]
+fn table_bucket(a: f64, scale: f64, buckets: usize, x: f64) -> usize {
+    (((x - a) * scale) as usize).min(buckets - 1)
+}
 
 /// A validated, non-decreasing knot vector together with its degree.
 ///
@@ -35,6 +115,9 @@ pub struct KnotVector {
     knots: Vec<f64>,
     #[cfg_attr(feature = "serde", serde(skip))]
     last_span: usize,
+    /// The span lookup of long vectors (derived from `knots`).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    table: Option<SpanTable>,
 }
 
 impl KnotVector {
@@ -53,7 +136,7 @@ impl KnotVector {
         }
         Self::check_limits(degree, knots.len().saturating_sub(degree.saturating_add(1)))?;
         let last_span = Self::validate(degree, &knots)?;
-        Ok(Self { degree, knots, last_span })
+        Ok(Self::assemble(degree, knots, last_span))
     }
 
     /// The checks of [`KnotVector::new`] but the limits, on borrowed knots;
@@ -246,8 +329,11 @@ impl KnotVector {
         k[0] == k[p] && k[m] == k[m - p]
     }
 
-    /// The knot span index `i` in `p ..= n` with `u_i <= u < u_{i+1}`, found by
-    /// binary search (The NURBS Book A2.1).
+    /// The knot span index `i` in `p ..= n` with `u_i <= u < u_{i+1}`
+    /// (The NURBS Book A2.1 answers the same by binary search). Short vectors
+    /// count their interior knots; long ones look `u` up in a table of equal
+    /// buckets over the domain, built once, and count (or bisect) the few
+    /// knots of its bucket, so the cost does not grow with the knot count.
     ///
     /// `u` is clamped to the domain; `u = u_max` belongs to the last non-empty
     /// span, so the domain end evaluates like every other point.
@@ -264,13 +350,12 @@ impl KnotVector {
         let u = if u.is_nan() { self.knots[p] } else { u };
         // Count interior knots u_{p+1} ..= u_n that are <= u.
         let interior = &self.knots[p + 1..=n];
-        if interior.len() <= LINEAR_SPAN_SEARCH {
+        match &self.table {
+            Some(table) => p + table.count_le(interior, u),
             // Short vectors: a branch-free count, which vectorises and has no
             // chain of dependent loads (the knots are sorted, so the count is
             // the partition point).
-            p + interior.iter().map(|&k| usize::from(k <= u)).sum::<usize>()
-        } else {
-            p + interior.partition_point(|&k| k <= u)
+            None => p + interior.iter().map(|&k| usize::from(k <= u)).sum::<usize>(),
         }
     }
 
@@ -357,7 +442,18 @@ impl KnotVector {
         let p = degree;
         let n = knots.len() - p - 2;
         let last_span = (p..=n).rev().find(|&s| knots[s] < knots[n + 1]).unwrap_or(p);
-        Self { degree, knots, last_span }
+        Self::assemble(degree, knots, last_span)
+    }
+
+    /// The vector with its span table (for more than
+    /// [`LINEAR_SPAN_SEARCH`] interior knots).
+    fn assemble(degree: usize, knots: Vec<f64>, last_span: usize) -> Self {
+        let p = degree;
+        let n = knots.len() - p - 2;
+        let interior = &knots[p + 1..=n];
+        let table = (interior.len() > LINEAR_SPAN_SEARCH)
+            .then(|| SpanTable::new(interior, knots[p], knots[n + 1]));
+        Self { degree, knots, last_span, table }
     }
 }
 
@@ -409,6 +505,87 @@ mod tests {
         assert_eq!(kv.find_span(-1.0), 2);
         assert_eq!(kv.find_span(99.0), 7);
         assert_eq!(kv.find_span(f64::NAN), 2);
+    }
+
+    /// The span by its definition: the `i` in `p ..= n` with
+    /// `u_i <= u < u_{i+1}`, the last non-empty span at or past the end, `p`
+    /// before the start.
+    fn span_by_definition(kv: &KnotVector, u: f64) -> usize {
+        let (p, k) = (kv.degree(), kv.knots());
+        let n = k.len() - p - 2;
+        if u >= k[n + 1] {
+            return (p..=n).rev().find(|&s| k[s] < k[n + 1]).unwrap();
+        }
+        (p..=n).rev().find(|&i| k[i] <= u).unwrap_or(p)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+        /// Long and short vectors, spans varying up to 1000 : 1, clusters,
+        /// interior knots of multiplicity up to `p`, any domain: the table
+        /// lookup answers what the definition does, at every knot, at its
+        /// floating-point neighbours and between knots.
+        #[test]
+        fn span_table_matches_the_definition(
+            degree in 1usize..=5,
+            gaps in proptest::collection::vec((0.001f64..1.0, 0usize..4, proptest::bool::weighted(0.1)), 0..400),
+            offset in -1.0e3f64..1.0e3,
+            width in 1.0e-3f64..1.0e3,
+            clamped in proptest::bool::ANY,
+            probes in proptest::collection::vec(-0.1f64..1.1, 64),
+        ) {
+            let p = degree;
+            let mut interior = Vec::new();
+            let mut at = 0.0;
+            for &(gap, mult, cluster) in &gaps {
+                at += if cluster { gap * 1.0e-3 } else { gap };
+                for _ in 0..=mult.min(p - 1) {
+                    interior.push(at);
+                }
+            }
+            let total = at + 1.0;
+            let mut knots = Vec::new();
+            if clamped {
+                knots.extend(std::iter::repeat_n(0.0, p + 1));
+                knots.extend(&interior);
+                knots.extend(std::iter::repeat_n(total, p + 1));
+            } else {
+                knots.extend((0..=p).map(|i| (i as f64 - p as f64) * 0.5));
+                knots.extend(&interior);
+                knots.extend((0..=p).map(|i| total + i as f64 * 0.5));
+            }
+            for k in &mut knots {
+                *k = offset + *k / total * width;
+            }
+            // The affine map can merge close knots; skip what it made invalid.
+            let Ok(kv) = KnotVector::new(p, knots) else { return Ok(()) };
+            let (a, b) = kv.domain();
+            let mut us: Vec<f64> = probes.iter().map(|t| a + t * (b - a)).collect();
+            for &k in kv.knots() {
+                us.extend([k, k.next_down(), k.next_up()]);
+            }
+            for u in us {
+                proptest::prop_assert_eq!(kv.find_span(u), span_by_definition(&kv, u), "u = {}", u);
+            }
+        }
+    }
+
+    #[test]
+    fn long_vectors_use_the_table() {
+        let kv = KnotVector::clamped_uniform(3, 300).unwrap();
+        assert!(kv.table.is_some());
+        let short = KnotVector::clamped_uniform(3, 10).unwrap();
+        assert!(short.table.is_none());
+        // A cluster of 200 knots inside one bucket is bisected.
+        let mut knots = vec![0.0; 4];
+        knots.extend((1..=40).map(|i| f64::from(i) / 41.0));
+        knots.extend((1..=200).map(|i| 0.5 + f64::from(i) * 1e-9));
+        knots.sort_by(f64::total_cmp);
+        knots.extend([1.0; 4]);
+        let kv = KnotVector::new(3, knots).unwrap();
+        for u in [0.5, 0.5 + 1e-7, 0.5 + 3.3e-8, 0.2, 0.9999] {
+            assert_eq!(kv.find_span(u), span_by_definition(&kv, u), "u = {u}");
+        }
     }
 
     #[test]

@@ -13,7 +13,24 @@ use super::knots::KnotVector;
 use crate::error::CurveError;
 use crate::error::ParameterError;
 use crate::math::{binomial, ControlPoint, Vector};
+use crate::simd::{self, Kernel, Madd, Plain};
 use glam::{DVec2, DVec3};
+
+/// [`NurbsCurve::points_into`] as a [`simd::dispatch`] kernel.
+struct Points<'a, P: ControlPoint> {
+    curve: &'a NurbsCurve<P>,
+    params: &'a [f64],
+    out: &'a mut [P],
+}
+
+impl<P: ControlPoint> Kernel for Points<'_, P> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<M: Madd>(self) {
+        self.curve.points_into_with::<M>(self.params, self.out);
+    }
+}
 
 const STACK: usize = 32;
 
@@ -285,46 +302,46 @@ impl<P: ControlPoint> NurbsCurve<P> {
     pub fn point(&self, u: f64) -> P {
         let u = self.knots.clamp_param(u);
         let span = self.knots.find_span(u);
-        self.point_in_span(span, u)
+        self.point_in_span::<Plain>(span, u)
     }
 
     /// `C(u)` for a clamped `u` whose span is `span`. Degrees 1 to 5 use
     /// fixed-size, unrolled code with the same arithmetic as the general path.
     #[inline(always)]
-    fn point_in_span(&self, span: usize, u: f64) -> P {
+    fn point_in_span<M: Madd>(&self, span: usize, u: f64) -> P {
         let p = self.degree();
         let k = self.knots.knots();
         let base = span - p;
-        with_width!(p, [1, 2, 3, 4, 5], W => self.combine_fixed(base, &basis_fixed::<W>(span, u, k)), _ => {
+        with_width!(p, [1, 2, 3, 4, 5], W => self.combine_fixed::<M, W>(base, &basis_fixed::<W>(span, u, k)), _ => {
             if p < STACK {
                 let mut n = [0.0; STACK];
                 basis_funs(span, u, p, k, &mut n);
-                self.combine(base, &n[..=p])
+                self.combine::<M>(base, &n[..=p])
             } else {
                 let mut n = vec![0.0; p + 1];
                 basis_funs(span, u, p, k, &mut n);
-                self.combine(base, &n)
+                self.combine::<M>(base, &n)
             }
         })
     }
 
     #[inline(always)]
-    fn combine_fixed<const W: usize>(&self, base: usize, n: &[f64; W]) -> P {
+    fn combine_fixed<M: Madd, const W: usize>(&self, base: usize, n: &[f64; W]) -> P {
         let pts: &[P::Homogeneous; W] =
             self.points[base..base + W].try_into().expect("slice of length W");
         let mut h = <P::Homogeneous as Vector>::ZERO;
         for j in 0..W {
-            h += pts[j] * n[j];
+            h = M::vmadd(pts[j], n[j], h);
         }
         self.finish(h)
     }
 
     #[inline(always)]
-    fn combine(&self, base: usize, n: &[f64]) -> P {
+    fn combine<M: Madd>(&self, base: usize, n: &[f64]) -> P {
         let pts = &self.points[base..base + n.len()];
         let mut h = <P::Homogeneous as Vector>::ZERO;
         for (b, q) in n.iter().zip(pts) {
-            h += *q * *b;
+            h = M::vmadd(*q, *b, h);
         }
         self.finish(h)
     }
@@ -550,12 +567,22 @@ impl<P: ControlPoint> NurbsCurve<P> {
         out
     }
 
-    /// Evaluate many parameters into `out` (same length as `params`).
+    /// Evaluate many parameters into `out` (same length as `params`), at the
+    /// [`simd::level`] in force: with AVX2 + FMA the control-point sums are
+    /// fused multiply–adds, so the points may differ from [`NurbsCurve::point`]
+    /// in their last bits (the bound: [`crate::simd`]); at
+    /// [`SimdLevel::Scalar`](simd::SimdLevel::Scalar) they are identical.
     ///
     /// # Panics
     /// If `out.len() != params.len()`.
     pub fn points_into(&self, params: &[f64], out: &mut [P]) {
         assert_eq!(params.len(), out.len(), "points_into: params and out differ in length");
+        simd::dispatch(Points { curve: self, params, out });
+    }
+
+    /// [`NurbsCurve::points_into`] with the multiply–adds of `M`.
+    #[inline(always)]
+    fn points_into_with<M: Madd>(&self, params: &[f64], out: &mut [P]) {
         // Sorted runs of parameters (sampling in order) mostly stay in the span
         // of the previous one, so there the previous span is tried before the
         // search. For a clamped `u`, a span `s` with `u_s <= u < u_{s+1}` is
@@ -573,7 +600,7 @@ impl<P: ControlPoint> NurbsCurve<P> {
                     if !(k[span] <= u && u < k[span + 1]) {
                         span = self.knots.find_span(u);
                     }
-                    *o = self.point_in_span(span, u);
+                    *o = self.point_in_span::<M>(span, u);
                 }
             } else {
                 let mut oc = out.chunks_exact_mut(2);
@@ -583,11 +610,12 @@ impl<P: ControlPoint> NurbsCurve<P> {
                     let u1 = self.knots.clamp_param(u[1]);
                     let s0 = self.knots.find_span(u0);
                     let s1 = self.knots.find_span(u1);
-                    o[0] = self.point_in_span(s0, u0);
-                    o[1] = self.point_in_span(s1, u1);
+                    o[0] = self.point_in_span::<M>(s0, u0);
+                    o[1] = self.point_in_span::<M>(s1, u1);
                 }
                 for (o, &u) in oc.into_remainder().iter_mut().zip(pc.remainder()) {
-                    *o = self.point(u);
+                    let u = self.knots.clamp_param(u);
+                    *o = self.point_in_span::<M>(self.knots.find_span(u), u);
                 }
             }
         }

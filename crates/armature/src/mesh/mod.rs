@@ -70,7 +70,7 @@ pub use strip::{stripify_grid, StripForm};
 pub use terrain::{Chunk, ChunkKey, TerrainChunks, TerrainOptions, TerrainUpdate};
 #[cfg(feature = "rayon")]
 pub use tessellate::par_tessellate;
-pub use tessellate::{tessellate, Tessellation, TessellationOptions};
+pub use tessellate::{tessellate, DeviationMeasure, Tessellation, TessellationOptions};
 
 /// The reserved index that restarts a strip or fan (`0xFFFF_FFFF`, as
 /// Vulkan, D3D and WebGL 2 use for 32-bit indices).

@@ -72,6 +72,28 @@ pub struct TessellationOptions {
     pub weld: bool,
     /// Output topology: a list, or strips in either form.
     pub topology: Topology,
+    /// Which cells of a uniform grid have their chord deviation measured
+    /// (adaptive mode measures every cell, and refuses anything else).
+    pub deviation: DeviationMeasure,
+}
+
+/// How much of a uniform grid [`tessellate`] measures for
+/// [`Tessellation::max_deviation`]. Each measured cell costs five surface
+/// points (two edge midpoints, the diagonal's midpoint and two centroids),
+/// which is most of a uniform tessellation's time when every cell is
+/// measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum DeviationMeasure {
+    /// Every cell (the default): `max_deviation` is the largest over the grid.
+    AllCells,
+    /// The cell rows `0, n, 2n, …` only, for `1/n` of the cost: a sample,
+    /// reported as such by [`Tessellation::measured_cells`]. It may miss the
+    /// worst cell. `n` is between 1 and 65536.
+    EveryNthRow(usize),
+    /// None: [`Tessellation::max_deviation`] is NaN and
+    /// [`Tessellation::measured_cells`] 0.
+    Skip,
 }
 
 impl TessellationOptions {
@@ -87,6 +109,7 @@ impl TessellationOptions {
         max_evaluations: None,
         weld: true,
         topology: Topology::TriangleList,
+        deviation: DeviationMeasure::AllCells,
     };
 
     /// A uniform grid of `u × v` cells, evenly spaced over the domain. Unlike
@@ -131,6 +154,13 @@ impl TessellationOptions {
         self
     }
 
+    /// Set how much of a uniform grid's chord deviation is measured.
+    #[must_use]
+    pub const fn with_deviation(mut self, deviation: DeviationMeasure) -> Self {
+        self.deviation = deviation;
+        self
+    }
+
     /// Set the vertex budget (at most the [`Limits::max_vertices`] in force).
     #[must_use]
     pub const fn with_max_vertices(mut self, vertices: usize) -> Self {
@@ -161,6 +191,21 @@ impl TessellationOptions {
         seg("v_segments", self.v_segments)?;
         if let Some(t) = self.tolerance {
             validate::positive("tolerance", t)?;
+            if self.deviation != DeviationMeasure::AllCells {
+                return Err(ParameterError::Count {
+                    name: "deviation row stride",
+                    expected: "1 (DeviationMeasure::AllCells) in adaptive mode, which refines on \
+                               every cell's deviation (Skip counts as 0)",
+                    value: match self.deviation {
+                        DeviationMeasure::EveryNthRow(n) => n,
+                        _ => 0,
+                    },
+                }
+                .into());
+            }
+        }
+        if let DeviationMeasure::EveryNthRow(n) = self.deviation {
+            seg("deviation row stride", n)?;
         }
         if !(self.angle_tolerance.is_finite() && self.angle_tolerance > 0.0) {
             return validate::scalar(
@@ -198,8 +243,16 @@ pub struct Tessellation {
     /// Vertex index of grid node `(a, b)` at `a * vs.len() + b`.
     pub vertex_map: Vec<u32>,
     /// The largest deviation between triangles and surface measured at edge
-    /// midpoints and centroids of every cell of the final grid (both modes).
+    /// midpoints and centroids of the [`measured_cells`](Self::measured_cells)
+    /// of the final grid: every cell in adaptive mode and, by default, in
+    /// uniform mode ([`TessellationOptions::deviation`]). NaN when nothing
+    /// was measured ([`DeviationMeasure::Skip`]), so that no comparison with
+    /// a tolerance passes.
     pub max_deviation: f64,
+    /// The cells whose deviation `max_deviation` covers.
+    pub measured_cells: u64,
+    /// The cells of the final grid, `(us.len() − 1)·(vs.len() − 1)`.
+    pub cells: u64,
     /// The chord-height tolerance asked for (`None`: uniform mode).
     pub tolerance: Option<f64>,
     /// Whether adaptive mode met its chord-height and angle tolerances within
@@ -241,7 +294,7 @@ pub fn tessellate<S: Surface + ?Sized>(
 ) -> Result<Tessellation, MeshError> {
     let passes = Passes {
         grid: &|us, vs, p, n| surface.sample_grid(us, vs, p, n),
-        measure: &|us, vs, g| measure(surface, us, vs, g),
+        measure: &|us, vs, g, k| measure(surface, us, vs, g, k),
         marks: &|us, vs, g, n, m| refine_marks(surface, us, vs, g, n, m),
         par: false,
     };
@@ -264,7 +317,7 @@ pub fn par_tessellate<S: Surface + Sync + ?Sized>(
 ) -> Result<Tessellation, MeshError> {
     let passes = Passes {
         grid: &|us, vs, p, n| par_sample_grid(surface, us, vs, p, n),
-        measure: &|us, vs, g| par_measure(surface, us, vs, g),
+        measure: &|us, vs, g, k| par_measure(surface, us, vs, g, k),
         marks: &|us, vs, g, n, m| par_refine_marks(surface, us, vs, g, n, m),
         par: true,
     };
@@ -444,11 +497,26 @@ fn tessellate_with<S: Surface + ?Sized>(
     // The starting grid's samples bound the surface: a surface beyond f32 or
     // a tolerance below f32 resolution is refused before any refinement.
     eval_grid(passes, &us, &vs, &mut grid, &mut normals, &mut spent)?;
+    let cells = ((us.len() - 1) * (vs.len() - 1)) as u64;
+    let mut measured_cells = cells;
     let (max_deviation, converged) = match options.tolerance {
         None => {
-            let (deviation, evaluations) = (passes.measure)(&us, &vs, &grid);
-            spent += evaluations;
-            (deviation, true)
+            let stride = match options.deviation {
+                DeviationMeasure::AllCells => 1,
+                DeviationMeasure::EveryNthRow(k) => k,
+                DeviationMeasure::Skip => 0,
+            };
+            if stride == 0 {
+                measured_cells = 0;
+                (f64::NAN, true)
+            } else {
+                let (deviation, evaluations) = (passes.measure)(&us, &vs, &grid, stride);
+                spent += evaluations;
+                measured_cells = measured_bands(us.len() - 1, vs.len(), stride)
+                    .map(|(a0, a1)| ((a1 - a0) * (vs.len() - 1)) as u64)
+                    .sum();
+                (deviation, true)
+            }
         }
         Some(tol) => {
             check_resolution(tol, &grid)?;
@@ -490,6 +558,8 @@ fn tessellate_with<S: Surface + ?Sized>(
         vs,
         vertex_map,
         max_deviation,
+        measured_cells,
+        cells,
         tolerance: options.tolerance,
         converged,
         evaluations: spent,
@@ -609,14 +679,35 @@ impl MeasureLines {
 /// through [`Surface::sample_points_grid`] (every sample set of
 /// `cell_errors` is one: u-edge midpoints `um × vs`, v-edge midpoints
 /// `us × vm`, diagonal midpoints `um × vm` and the two centroids
-/// `u⅓ × v⅓`, `u⅔ × v⅔`), in bands of [`band_rows`] cell rows.
-fn measure<S: Surface + ?Sized>(s: &S, us: &[f64], vs: &[f64], g: &[DVec3]) -> (f64, u64) {
+/// `u⅓ × v⅓`, `u⅔ × v⅔`), in bands of [`band_rows`] cell rows; with a
+/// `stride` above 1, only the cell rows `0, stride, 2·stride, …` (one band
+/// each).
+fn measure<S: Surface + ?Sized>(
+    s: &S,
+    us: &[f64],
+    vs: &[f64],
+    g: &[DVec3],
+    stride: usize,
+) -> (f64, u64) {
     let lines = MeasureLines::new(us, vs);
     let mut buf = BandBuffers::default();
-    (0..us.len() - 1).step_by(band_rows(vs.len())).fold((0.0, 0), |(w, e), a0| {
-        let (w1, e1) = band(s, us, vs, g, &lines, a0, &mut buf, None);
+    measured_bands(us.len() - 1, vs.len(), stride).fold((0.0, 0), |(w, e), rows| {
+        let (w1, e1) = band(s, us, vs, g, &lines, rows, &mut buf, None);
         (f64::max(w, w1), e + e1)
     })
+}
+
+/// The bands `(a0, a1)` of cell rows that [`measure`] samples among
+/// `cell_rows` rows: all of them in bands of [`band_rows`], or with a
+/// `stride` above 1 the single rows `0, stride, 2·stride, …`.
+fn measured_bands(
+    cell_rows: usize,
+    nv: usize,
+    stride: usize,
+) -> impl Iterator<Item = (usize, usize)> + Clone {
+    let step = if stride > 1 { stride } else { band_rows(nv) };
+    let width = if stride > 1 { 1 } else { step };
+    (0..cell_rows).step_by(step).map(move |a0| (a0, (a0 + width).min(cell_rows)))
 }
 
 /// [`measure`] with its bands shared out across rayon's pool.
@@ -626,13 +717,14 @@ fn par_measure<S: Surface + Sync + ?Sized>(
     us: &[f64],
     vs: &[f64],
     g: &[DVec3],
+    stride: usize,
 ) -> (f64, u64) {
     use rayon::prelude::*;
     let lines = MeasureLines::new(us, vs);
-    let bands: Vec<usize> = (0..us.len() - 1).step_by(band_rows(vs.len())).collect();
+    let bands: Vec<(usize, usize)> = measured_bands(us.len() - 1, vs.len(), stride).collect();
     bands
         .into_par_iter()
-        .map_init(BandBuffers::default, |buf, a0| band(s, us, vs, g, &lines, a0, buf, None))
+        .map_init(BandBuffers::default, |buf, rows| band(s, us, vs, g, &lines, rows, buf, None))
         .reduce(|| (0.0, 0), |(w0, e0), (w1, e1)| (f64::max(w0, w1), e0 + e1))
 }
 
@@ -665,7 +757,7 @@ fn refine_marks<S: Surface + ?Sized>(
             su: &mut m.su[a0..a1],
             sv: &mut m.sv,
         };
-        let (w, e) = band(s, us, vs, g, &lines, a0, &mut buf, Some(&mut band_marks));
+        let (w, e) = band(s, us, vs, g, &lines, (a0, a1), &mut buf, Some(&mut band_marks));
         worst = f64::max(worst, w);
         spent += e;
     }
@@ -693,7 +785,9 @@ fn par_refine_marks<S: Surface + Sync + ?Sized>(
             .map_init(BandBuffers::default, |buf, (k, su)| {
                 let mut sv = vec![false; nv - 1];
                 let mut band_marks = BandMarks { tol, cos_max, normals, su, sv: &mut sv };
-                let (w, e) = band(s, us, vs, g, &lines, k * rows, buf, Some(&mut band_marks));
+                let a0 = k * rows;
+                let a1 = (a0 + rows).min(us.len() - 1);
+                let (w, e) = band(s, us, vs, g, &lines, (a0, a1), buf, Some(&mut band_marks));
                 (w, e, sv)
             })
             .reduce(
@@ -739,7 +833,7 @@ fn dist(d: DVec3) -> f64 {
     }
 }
 
-/// The largest deviation over the cells of rows `a0 .. a0 + band_rows`, the
+/// The largest deviation over the cells of rows `a0 .. a1`, the
 /// evaluations spent, and, with `marks`, the refinement marks of those cells.
 fn band<S: Surface + ?Sized>(
     s: &S,
@@ -747,12 +841,11 @@ fn band<S: Surface + ?Sized>(
     vs: &[f64],
     g: &[DVec3],
     l: &MeasureLines,
-    a0: usize,
+    (a0, a1): (usize, usize),
     buf: &mut BandBuffers,
     marks: Option<&mut BandMarks<'_>>,
 ) -> (f64, u64) {
     let nv = vs.len();
-    let a1 = (a0 + band_rows(nv)).min(us.len() - 1);
     let rows = a1 - a0;
     let mut spent = 0u64;
     // u-edge midpoints: (um[a], vs[b]) against the edge (a, b)–(a + 1, b).
@@ -896,8 +989,9 @@ fn par_sample_grid<S: Surface + Sync + ?Sized>(
 
 /// Samples points and normals on `us × vs` (as [`Surface::sample_grid`]).
 type GridPass<'a> = dyn Fn(&[f64], &[f64], &mut Vec<DVec3>, &mut Vec<DVec3>) + 'a;
-/// The chord deviation of a sampled grid and the evaluations spent (as [`measure`]).
-type MeasurePass<'a> = dyn Fn(&[f64], &[f64], &[DVec3]) -> (f64, u64) + 'a;
+/// The chord deviation of a sampled grid, on every `stride`-th cell row, and
+/// the evaluations spent (as [`measure`]).
+type MeasurePass<'a> = dyn Fn(&[f64], &[f64], &[DVec3], usize) -> (f64, u64) + 'a;
 /// The refinement marks of a sampled grid (as [`refine_marks`]).
 type MarksPass<'a> = dyn Fn(&[f64], &[f64], &[DVec3], &[DVec3], &mut Marks) -> (f64, u64) + 'a;
 
@@ -1210,7 +1304,7 @@ mod tests {
                 let (us, vs) = (lines(d.u, nu), lines(d.v, nv));
                 let (mut g, mut n) = (Vec::new(), Vec::new());
                 s.sample_grid(&us, &vs, &mut g, &mut n);
-                let (got, want) = (measure(s, &us, &vs, &g).0, reference(s, &us, &vs, &g));
+                let (got, want) = (measure(s, &us, &vs, &g, 1).0, reference(s, &us, &vs, &g));
                 assert!((got - want).abs() <= 1e-12 * (1.0 + want), "{nu}x{nv}: {got} vs {want}");
                 assert!(want > 0.0);
             }
@@ -1354,6 +1448,67 @@ mod tests {
             assert!(t.converged, "{name} did not converge");
             assert!(t.max_deviation <= tol, "{name}: deviation {} > {tol}", t.max_deviation);
             m.validate().unwrap();
+        }
+    }
+
+    #[test]
+    fn sampled_and_skipped_deviation_are_reported_as_such() {
+        let ring = torus(DVec3::ZERO, DVec3::Z, 1.0, 0.3).unwrap();
+        let base = TessellationOptions::uniform(37, 23);
+        let mut full_mesh = Mesh::new();
+        let full = tessellate(&ring, &base, &mut full_mesh).unwrap();
+        assert_eq!((full.cells, full.measured_cells), (37 * 23, 37 * 23));
+        // Every row of a sample of stride 1 is every cell.
+        let mut m = Mesh::new();
+        let one = tessellate(&ring, &base.with_deviation(DeviationMeasure::EveryNthRow(1)), &mut m)
+            .unwrap();
+        assert_eq!(one, full);
+        for stride in [2, 5, 16, 37, 100] {
+            let o = base.with_deviation(DeviationMeasure::EveryNthRow(stride));
+            let (mut m0, mut m1) = (Mesh::new(), Mesh::new());
+            let t = tessellate(&ring, &o, &mut m0).unwrap();
+            assert_eq!(m0, full_mesh, "the sample changes only the report");
+            assert_eq!(t.measured_cells, 37_usize.div_ceil(stride) as u64 * 23, "stride {stride}");
+            assert!(t.max_deviation <= full.max_deviation && t.max_deviation > 0.0);
+            assert!(t.evaluations < full.evaluations);
+            // Row 0 is always sampled; on a torus every row is alike, so the
+            // sample finds close to the worst.
+            assert!(t.max_deviation > 0.5 * full.max_deviation, "stride {stride}");
+            let tp = par_tessellate(&ring, &o, &mut m1).unwrap();
+            assert_eq!((tp, &m1), (t, &m0));
+        }
+        let t = tessellate(&ring, &base.with_deviation(DeviationMeasure::Skip), &mut m).unwrap();
+        assert!(t.max_deviation.is_nan() && t.measured_cells == 0);
+        assert_eq!(t.evaluations, 38 * 24);
+        assert_eq!(m, full_mesh);
+        // A NaN never passes a tolerance check.
+        assert!(!(t.max_deviation <= 1.0));
+    }
+
+    #[test]
+    fn deviation_options_that_cannot_hold_are_refused() {
+        let s = sphere(DVec3::ZERO, DVec3::Y, 1.0).unwrap();
+        let mut m = Mesh::new();
+        for (o, value) in [
+            (TessellationOptions::adaptive(1e-3).with_deviation(DeviationMeasure::Skip), 0),
+            (
+                TessellationOptions::adaptive(1e-3)
+                    .with_deviation(DeviationMeasure::EveryNthRow(4)),
+                4,
+            ),
+            (
+                TessellationOptions::uniform(8, 8).with_deviation(DeviationMeasure::EveryNthRow(0)),
+                0,
+            ),
+        ] {
+            let e = tessellate(&s, &o, &mut m).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    MeshError::Parameter(ParameterError::Count { name: "deviation row stride", value: v, .. }) if v == value
+                ),
+                "{e:?}"
+            );
         }
     }
 

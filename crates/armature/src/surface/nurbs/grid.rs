@@ -3,8 +3,28 @@
 
 use super::NurbsSurface;
 use crate::curve::{basis_funs_d1, with_width};
+use crate::simd::{self, Kernel, Madd, SimdLevel};
 use crate::surface::Surface;
 use glam::{DVec3, DVec4};
+
+/// The rows `us` of a grid, run by [`simd::dispatch_at`].
+struct Rows<'a> {
+    s: &'a NurbsSurface,
+    us: &'a [f64],
+    vs: &'a [f64],
+    grid: &'a GridBasis,
+    points: &'a mut [DVec3],
+    normals: Option<&'a mut [DVec3]>,
+}
+
+impl Kernel for Rows<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<M: Madd>(self) {
+        self.s.grid_rows::<M>(self.us, self.vs, self.grid, self.points, self.normals);
+    }
+}
 
 impl NurbsSurface {
     /// The points of the grid `us × vs` into a caller-owned buffer:
@@ -74,7 +94,8 @@ impl NurbsSurface {
             return;
         }
         let grid = GridBasis::new(self, vs);
-        self.grid_rows(us, vs, &grid, points, normals);
+        let rows = Rows { s: self, us, vs, grid: &grid, points, normals };
+        simd::dispatch_at(simd::level(), rows);
     }
 
     /// The grid's points (and normals, when given) on rayon's pool.
@@ -98,20 +119,27 @@ impl NurbsSurface {
             return;
         }
         let grid = GridBasis::new(self, vs);
+        // The calling thread's level for every task, so that the result is
+        // that of the serial path.
+        let level: SimdLevel = simd::level();
+        let run = |us: &[f64], points: &mut [DVec3], normals: Option<&mut [DVec3]>| {
+            simd::dispatch_at(level, Rows { s: self, us, vs, grid: &grid, points, normals });
+        };
         // A few runs per thread, so that an uneven share evens out.
         let rows = us.len().div_ceil(4 * rayon::current_num_threads()).max(1);
         let runs = points.par_chunks_mut(rows * m).zip(us.par_chunks(rows));
         match normals {
-            None => runs.for_each(|(p, u)| self.grid_rows(u, vs, &grid, p, None)),
-            Some(n) => runs
-                .zip(n.par_chunks_mut(rows * m))
-                .for_each(|((p, u), n)| self.grid_rows(u, vs, &grid, p, Some(n))),
+            None => runs.for_each(|(p, u)| run(u, p, None)),
+            Some(n) => {
+                runs.zip(n.par_chunks_mut(rows * m)).for_each(|((p, u), n)| run(u, p, Some(n)));
+            }
         }
     }
 
     /// The grid rows of `us` into `points` (and `normals`), each `|us|·|vs|`
-    /// long, row-major.
-    fn grid_rows(
+    /// long, row-major, with the multiply–adds of `M`.
+    #[inline(always)]
+    fn grid_rows<M: Madd>(
         &self,
         us: &[f64],
         vs: &[f64],
@@ -124,14 +152,14 @@ impl NurbsSurface {
             None => with_width!(
                 q,
                 [1, 2, 3],
-                WV => self.grid_rows_fixed::<WV, false>(us, vs, grid, points, &mut []),
-                _ => self.grid_rows_general(us, vs, grid, points, None),
+                WV => self.grid_rows_fixed::<M, WV, false>(us, vs, grid, points, &mut []),
+                _ => self.grid_rows_general::<M>(us, vs, grid, points, None),
             ),
             Some(n) => with_width!(
                 q,
                 [1, 2, 3],
-                WV => self.grid_rows_fixed::<WV, true>(us, vs, grid, points, n),
-                _ => self.grid_rows_general(us, vs, grid, points, Some(n)),
+                WV => self.grid_rows_fixed::<M, WV, true>(us, vs, grid, points, n),
+                _ => self.grid_rows_general::<M>(us, vs, grid, points, Some(n)),
             ),
         }
     }
@@ -140,7 +168,8 @@ impl NurbsSurface {
     /// `c0[j]` of the iso-curve in v and, when `c1` is not empty, their
     /// u-derivatives `c1[j]`; `nu0`, `nu1` are scratch of `p + 1`. Returns the
     /// clamped `u`.
-    fn collapse_row(
+    #[inline(always)]
+    fn collapse_row<M: Madd>(
         &self,
         u: f64,
         nu0: &mut [f64],
@@ -155,21 +184,21 @@ impl NurbsSurface {
         let rows = &self.points[(su - p) * self.nv..(su + 1) * self.nv];
         if c1.is_empty() {
             for (j, x) in c0.iter_mut().enumerate() {
-                let mut x0 = DVec4::ZERO;
+                let mut x0 = [0.0; 4];
                 for k in 0..=p {
-                    x0 += rows[k * self.nv + j] * nu0[k];
+                    M::madd4(&mut x0, rows[k * self.nv + j].to_array(), nu0[k]);
                 }
-                *x = x0;
+                *x = DVec4::from_array(x0);
             }
         } else {
             for (j, (y0, y1)) in c0.iter_mut().zip(c1.iter_mut()).enumerate() {
-                let (mut x0, mut x1) = (DVec4::ZERO, DVec4::ZERO);
+                let (mut x0, mut x1) = ([0.0; 4], [0.0; 4]);
                 for k in 0..=p {
-                    let h = rows[k * self.nv + j];
-                    x0 += h * nu0[k];
-                    x1 += h * nu1[k];
+                    let h = rows[k * self.nv + j].to_array();
+                    M::madd4(&mut x0, h, nu0[k]);
+                    M::madd4(&mut x1, h, nu1[k]);
                 }
-                (*y0, *y1) = (x0, x1);
+                (*y0, *y1) = (DVec4::from_array(x0), DVec4::from_array(x1));
             }
         }
         u
@@ -183,7 +212,8 @@ impl NurbsSurface {
     /// square roots of all of them (independent, so they pipeline and pair up
     /// in SIMD lanes instead of forming one long chain per sample), then the
     /// results.
-    fn grid_rows_fixed<const WV: usize, const NORMALS: bool>(
+    #[inline(always)]
+    fn grid_rows_fixed<M: Madd, const WV: usize, const NORMALS: bool>(
         &self,
         us: &[f64],
         vs: &[f64],
@@ -207,7 +237,7 @@ impl NurbsSurface {
         let mut len2 = [1.0; B];
         let mut ok = [true; B];
         for (a, (&u, row)) in us.iter().zip(points.chunks_exact_mut(m)).enumerate() {
-            let u = self.collapse_row(u, &mut nu0, &mut nu1, &mut c0, &mut c1);
+            let u = self.collapse_row::<M>(u, &mut nu0, &mut nu1, &mut c0, &mut c1);
             for (blk, out) in row.chunks_mut(B).enumerate() {
                 let b0 = blk * B;
                 let len = out.len();
@@ -222,10 +252,7 @@ impl NurbsSurface {
                     if !NORMALS {
                         let mut h = [0.0; 4];
                         for l in 0..WV {
-                            let p = x0[l].to_array();
-                            for c in 0..4 {
-                                h[c] += p[c] * n0[l];
-                            }
+                            M::madd4(&mut h, x0[l].to_array(), n0[l]);
                         }
                         (xyz[i], w[i]) = (DVec3::new(h[0], h[1], h[2]), h[3]);
                         continue;
@@ -235,11 +262,9 @@ impl NurbsSurface {
                     let (mut h, mut hu, mut hv) = ([0.0; 4], [0.0; 4], [0.0; 4]);
                     for l in 0..WV {
                         let (p0, p1) = (x0[l].to_array(), x1[l].to_array());
-                        for c in 0..4 {
-                            h[c] += p0[c] * n0[l];
-                            hu[c] += p1[c] * n0[l];
-                            hv[c] += p0[c] * n1[l];
-                        }
+                        M::madd4(&mut h, p0, n0[l]);
+                        M::madd4(&mut hu, p1, n0[l]);
+                        M::madd4(&mut hv, p0, n1[l]);
                     }
                     let (h, hu, hv) =
                         (DVec4::from_array(h), DVec4::from_array(hu), DVec4::from_array(hv));
@@ -294,7 +319,8 @@ impl NurbsSurface {
     }
 
     /// [`NurbsSurface::grid_rows`] for any degree in v.
-    fn grid_rows_general(
+    #[inline(always)]
+    fn grid_rows_general<M: Madd>(
         &self,
         us: &[f64],
         vs: &[f64],
@@ -309,18 +335,20 @@ impl NurbsSurface {
         let mut c1 = vec![DVec4::ZERO; self.nv];
         let (mut nu0, mut nu1) = (vec![0.0; p + 1], vec![0.0; p + 1]);
         for (a, &u) in us.iter().enumerate() {
-            let u = self.collapse_row(u, &mut nu0, &mut nu1, &mut c0, &mut c1);
+            let u = self.collapse_row::<M>(u, &mut nu0, &mut nu1, &mut c0, &mut c1);
             let row = a * m;
             for b in 0..m {
                 let first = grid.first[b];
                 let (n0, n1) = (&grid.n0[b * w..(b + 1) * w], &grid.n1[b * w..(b + 1) * w]);
-                let (mut h, mut hu, mut hv) = (DVec4::ZERO, DVec4::ZERO, DVec4::ZERO);
+                let (mut h, mut hu, mut hv) = ([0.0; 4], [0.0; 4], [0.0; 4]);
                 for l in 0..w {
-                    let (x0, x1) = (c0[first + l], c1[first + l]);
-                    h += x0 * n0[l];
-                    hu += x1 * n0[l];
-                    hv += x0 * n1[l];
+                    let (x0, x1) = (c0[first + l].to_array(), c1[first + l].to_array());
+                    M::madd4(&mut h, x0, n0[l]);
+                    M::madd4(&mut hu, x1, n0[l]);
+                    M::madd4(&mut hv, x0, n1[l]);
                 }
+                let (h, hu, hv) =
+                    (DVec4::from_array(h), DVec4::from_array(hu), DVec4::from_array(hv));
                 let inv = 1.0 / h.w;
                 let pt = h.truncate() * inv;
                 points[row + b] = pt;
