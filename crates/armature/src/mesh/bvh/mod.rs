@@ -164,7 +164,8 @@ impl MeshBvh {
         }
         let mut nodes = Vec::with_capacity(items.len() / 2 + 1);
         if !items.is_empty() {
-            build(&mut nodes, &mut items, 0, 0, &mut Vec::new());
+            let bounds = Bounds::of(&items);
+            build(&mut nodes, &mut items, 0, 0, &bounds);
         }
         let ids: Vec<u32> = items.iter().map(|it| it.triangle).collect();
         let corners = ids.iter().map(|&t| triangles[t as usize].map(|k| p[k as usize])).collect();
@@ -549,6 +550,7 @@ impl SphereContact for MeshBvh {
 }
 
 /// Per-triangle data used while building (SIMD-width boxes).
+#[derive(Clone, Copy)]
 struct Item {
     min: Vec3A,
     max: Vec3A,
@@ -562,6 +564,39 @@ impl Item {
     #[inline(always)]
     fn centroid2(&self) -> Vec3A {
         self.min + self.max
+    }
+}
+
+/// The box of a node's items and the box of their (doubled) centroids.
+#[derive(Clone, Copy)]
+struct Bounds {
+    min: Vec3A,
+    max: Vec3A,
+    cmin: Vec3A,
+    cmax: Vec3A,
+}
+
+const EMPTY_BOUNDS: Bounds = Bounds {
+    min: Vec3A::INFINITY,
+    max: Vec3A::NEG_INFINITY,
+    cmin: Vec3A::INFINITY,
+    cmax: Vec3A::NEG_INFINITY,
+};
+
+impl Bounds {
+    #[inline(always)]
+    fn add(&mut self, it: &Item) {
+        self.min = self.min.min(it.min);
+        self.max = self.max.max(it.max);
+        let c = it.centroid2();
+        self.cmin = self.cmin.min(c);
+        self.cmax = self.cmax.max(c);
+    }
+
+    fn of(items: &[Item]) -> Self {
+        let mut b = EMPTY_BOUNDS;
+        items.iter().for_each(|it| b.add(it));
+        b
     }
 }
 
@@ -603,6 +638,14 @@ impl Binning {
         // `as` saturates, and maps NaN to 0.
         ((c - self.c0) * self.scale).as_uvec3().min(glam::UVec3::splat(self.bins - 1))
     }
+
+    /// [`Binning::of`] on one axis (the same arithmetic).
+    #[inline(always)]
+    #[expect(clippy::cast_possible_truncation, reason = "`as` saturates, as in `Binning::of`")]
+    #[expect(clippy::cast_sign_loss, reason = "`as` saturates negatives to 0, as in `Binning::of`")]
+    fn on(&self, c: Vec3A, axis: usize) -> u32 {
+        (((c[axis] - self.c0[axis]) * self.scale[axis]) as u32).min(self.bins - 1)
+    }
 }
 
 /// The most triangles of a hierarchy: its nodes (at most `2n − 1`) and
@@ -621,24 +664,23 @@ fn index(k: usize) -> u32 {
     k as u32
 }
 
+/// Subtrees over at least this many triangles build their two halves on
+/// two threads (with the `rayon` feature).
+#[cfg(feature = "rayon")]
+const PARALLEL: usize = 8192;
+
 /// Build the subtree over `items` (which start at `offset` in leaf order,
-/// and are reordered into it) and return its node index.
+/// and are reordered into it; `bounds` are theirs) and return its node
+/// index. The nodes are appended to `nodes` depth-first, so the result
+/// does not depend on how many threads build it.
 fn build(
     nodes: &mut Vec<Node>,
     items: &mut [Item],
     offset: usize,
     depth: usize,
-    scratch: &mut Vec<Bin>,
+    bounds: &Bounds,
 ) -> usize {
-    let (mut min, mut max) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
-    let (mut cmin, mut cmax) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
-    for it in items.iter() {
-        min = min.min(it.min);
-        max = max.max(it.max);
-        let c = it.centroid2();
-        cmin = cmin.min(c);
-        cmax = cmax.max(c);
-    }
+    let Bounds { min, max, cmin, cmax } = *bounds;
     let pad = min.abs().max(max.abs()).max_element() * PAD + f32::MIN_POSITIVE;
     let me = nodes.len();
     let n = items.len();
@@ -656,44 +698,121 @@ fn build(
     let extent = cmax - cmin;
     let scale = Vec3A::select(extent.cmpgt(Vec3A::ZERO), bins as f32 / extent, Vec3A::ZERO);
     let binning = Binning { c0: cmin, scale, bins };
-    let mid = match best_split(items, &binning, extent, half_area(min, max), scratch) {
+    let (mid, lb, rb) = match best_split(items, &binning, extent, half_area(min, max)) {
         Some((axis, k, cost)) if cost < n as f32 || n > MAX_LEAF => {
-            let mut i = 0;
-            for j in 0..n {
-                if binning.of(items[j].centroid2())[axis] < k {
-                    items.swap(i, j);
-                    i += 1;
-                }
-            }
-            i
+            partition(items, |it| binning.on(it.centroid2(), axis) < k)
         }
-        None if n > MAX_LEAF => n / 2, // coincident centroids: any halves
+        None if n > MAX_LEAF => (0, EMPTY_BOUNDS, EMPTY_BOUNDS), // coincident centroids
         _ => return me,
     };
-    let mid = if mid == 0 || mid == n { n / 2 } else { mid };
+    // Coincident centroids, or (through rounding) an empty side: any halves.
+    let (mid, lb, rb) = if mid == 0 || mid == n {
+        let mid = n / 2;
+        (mid, Bounds::of(&items[..mid]), Bounds::of(&items[mid..]))
+    } else {
+        (mid, lb, rb)
+    };
     let (left, right) = items.split_at_mut(mid);
-    build(nodes, left, offset, depth + 1, scratch);
-    let r = build(nodes, right, offset + mid, depth + 1, scratch);
+    let r = build_children(nodes, (left, &lb), (right, &rb), offset, mid, depth + 1);
     nodes[me].index = index(r);
     nodes[me].count = 0;
     me
 }
 
+/// The two children of a node: the left one appended first, then the right
+/// one, whose index is returned.
+#[cfg(feature = "rayon")]
+fn build_children(
+    nodes: &mut Vec<Node>,
+    (left, lb): (&mut [Item], &Bounds),
+    (right, rb): (&mut [Item], &Bounds),
+    offset: usize,
+    mid: usize,
+    depth: usize,
+) -> usize {
+    if left.len() + right.len() < PARALLEL {
+        build(nodes, left, offset, depth, lb);
+        return build(nodes, right, offset + mid, depth, rb);
+    }
+    // The right subtree into its own array, spliced in after the left one
+    // with its inner nodes' child indices shifted: the same array as the
+    // serial build gives.
+    let mut rn = Vec::with_capacity(right.len() / 2 + 1);
+    rayon::join(
+        || build(nodes, left, offset, depth, lb),
+        || build(&mut rn, right, offset + mid, depth, rb),
+    );
+    let base = nodes.len();
+    let shift = index(base);
+    nodes.extend(rn.into_iter().map(|mut n| {
+        if n.count == 0 {
+            n.index += shift;
+        }
+        n
+    }));
+    base
+}
+
+/// The two children of a node: the left one appended first, then the right
+/// one, whose index is returned.
+#[cfg(not(feature = "rayon"))]
+fn build_children(
+    nodes: &mut Vec<Node>,
+    (left, lb): (&mut [Item], &Bounds),
+    (right, rb): (&mut [Item], &Bounds),
+    offset: usize,
+    mid: usize,
+    depth: usize,
+) -> usize {
+    build(nodes, left, offset, depth, lb);
+    build(nodes, right, offset + mid, depth, rb)
+}
+
+/// Reorder `items` so that those where `left` holds come first (in place,
+/// from both ends, each item classified once), and return their number with
+/// the bounds of both sides.
+fn partition(items: &mut [Item], left: impl Fn(&Item) -> bool) -> (usize, Bounds, Bounds) {
+    let (mut lb, mut rb) = (EMPTY_BOUNDS, EMPTY_BOUNDS);
+    let (mut i, mut j) = (0, items.len());
+    while i < j {
+        if left(&items[i]) {
+            lb.add(&items[i]);
+            i += 1;
+        } else {
+            loop {
+                j -= 1;
+                if j == i {
+                    rb.add(&items[i]);
+                    break;
+                }
+                if left(&items[j]) {
+                    items.swap(i, j);
+                    lb.add(&items[i]);
+                    rb.add(&items[j]);
+                    i += 1;
+                    break;
+                }
+                rb.add(&items[j]);
+            }
+        }
+    }
+    (i, lb, rb)
+}
+
 /// The cheapest binned split `(axis, first bin on the right, cost)`, with
 /// the cost in units of one triangle test (a traversal step costs 1); all
-/// three axes are binned in one pass.
+/// three axes are binned in one pass (Wald 2007, "On fast construction of
+/// SAH-based bounding volume hierarchies").
 fn best_split(
     items: &[Item],
     binning: &Binning,
     extent: Vec3A,
     area: f32,
-    scratch: &mut Vec<Bin>,
 ) -> Option<(usize, u32, f32)> {
     let nb = binning.bins as usize;
-    // One reused buffer of `3 × nb` bins, axis-major.
-    scratch.clear();
-    scratch.resize(3 * nb, EMPTY_BIN);
-    let bins = &mut scratch[..];
+    // Axis-major bins on the stack.
+    let mut all = [EMPTY_BIN; 3 * BINS];
+    let bins = &mut all[..3 * nb];
     for it in items {
         let k = binning.of(it.centroid2());
         bins[k.x as usize].add(it.min, it.max, 1);
