@@ -7,14 +7,33 @@
 //!
 //! ## The hierarchy
 //!
-//! [`MeshBvh::new`] builds a binary tree top-down with the surface area
-//! heuristic over 16 centroid bins per axis, stopping where a leaf is no
-//! more expensive than the best split (at most 8 triangles, at most 60
-//! levels). Nodes are flattened depth-first into one array of 32-byte
-//! records (the left child follows its parent), and the triangles' corners
-//! are copied into leaf order, so a query walks memory that is mostly
-//! contiguous. Node boxes are padded by a relative `2⁻²⁰` so that rays lying
-//! exactly in a box face, and rounding in the slab test, never lose a hit.
+//! [`MeshBvh::new`] first builds a binary tree top-down with the surface
+//! area heuristic over 16 centroid bins per axis, all three axes binned in
+//! one pass (Wald 2007, "On fast construction of SAH-based bounding volume
+//! hierarchies"), stopping where a leaf is no more expensive than the best
+//! split (at most 8 triangles, at most 60 levels). Each node is partitioned
+//! in place once, from both ends, and that pass also gathers both children's
+//! boxes and centroid boxes, so no node rescans its triangles for bounds.
+//! With the `rayon` feature, the two halves of a node over 8192 triangles or
+//! more are built on two threads, the right one into its own array that is
+//! then appended after the left one: the nodes come out in the same
+//! depth-first order, so the tree is the same whatever the thread count.
+//!
+//! The binary tree is then collapsed into a 4-wide one (Wald, Benthin and
+//! Boulos 2008, "Getting rid of packets: efficient SIMD single-ray traversal
+//! using multi-branching BVHs"): a 4-wide node takes a binary node's two
+//! children and replaces the inner child of largest surface area by its
+//! own two until it has four. Each 4-wide node keeps its children's boxes
+//! lane by lane (128 bytes, one [`wide::f32x4`] per bound and axis), so a
+//! query tests all four children at once: the ray slab (with each axis's
+//! near and far bound picked once per ray by the direction's sign), the
+//! point–box distance, the sphere–box overlap. The ray and closest-point
+//! queries visit the children nearest first and skip any whose entry
+//! parameter or distance is already beyond the best answer. The nodes are
+//! stored depth-first, and the triangles' corners are copied into leaf
+//! order, so a query walks memory that is mostly contiguous. Node boxes are
+//! padded by a relative `2⁻²⁰` so that rays lying exactly in a box face,
+//! and rounding in the box tests, never lose a hit.
 //!
 //! ## Why our own and not parry3d
 //!
@@ -62,6 +81,7 @@ use crate::collide::{
 };
 use crate::error::MeshError;
 use glam::{Vec3, Vec3A};
+use wide::f32x4;
 
 /// One flattened node: a leaf when `count > 0` (triangles
 /// `index .. index + count` in leaf order), else an inner node whose left
@@ -104,7 +124,10 @@ struct Node {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshBvh {
-    nodes: Vec<Node>,
+    /// The 4-wide tree, root first.
+    nodes: Vec<Wide>,
+    /// The root's padded box.
+    bounds: Option<Aabb>,
     /// Corners of the non-degenerate triangles, in leaf order.
     corners: Vec<[Vec3; 3]>,
     /// For each entry of `corners`, its index into `triangles`.
@@ -117,11 +140,8 @@ pub struct MeshBvh {
 const BINS: usize = 16;
 /// The most triangles in a leaf unless no split separates them.
 const MAX_LEAF: usize = 8;
-/// The deepest level; queries keep a stack of this many nodes.
+/// The deepest level of the binary tree (and so of the 4-wide one).
 const MAX_DEPTH: usize = 60;
-/// Stack size of the traversals (the tree's depth is at most `MAX_DEPTH`).
-const STACK: usize = 64;
-const _: () = assert!(MAX_DEPTH < STACK);
 /// Relative padding of node boxes.
 const PAD: f32 = 1.0 / (1u32 << 20) as f32;
 /// Relative slack of the pruning tests (ray parameters, squared
@@ -167,9 +187,11 @@ impl MeshBvh {
             let bounds = Bounds::of(&items);
             build(&mut nodes, &mut items, 0, 0, &bounds);
         }
+        let bounds = nodes.first().map(|n: &Node| Aabb { min: n.min, max: n.max });
+        let nodes = widen(&nodes);
         let ids: Vec<u32> = items.iter().map(|it| it.triangle).collect();
         let corners = ids.iter().map(|&t| triangles[t as usize].map(|k| p[k as usize])).collect();
-        Ok(Self { nodes, corners, ids, triangles })
+        Ok(Self { nodes, bounds, corners, ids, triangles })
     }
 
     /// The mesh's triangles as [`Mesh::triangles`] decoded them; every
@@ -194,7 +216,8 @@ impl MeshBvh {
         self.corners.len()
     }
 
-    /// Number of nodes (`0` for a mesh without non-degenerate triangles).
+    /// Number of 4-wide nodes (`0` for a mesh without non-degenerate
+    /// triangles).
     #[must_use]
     pub fn node_count(&self) -> usize {
         self.nodes.len()
@@ -204,7 +227,7 @@ impl MeshBvh {
     /// the nodes are), or `None` when there are none.
     #[must_use]
     pub fn bounds(&self) -> Option<Aabb> {
-        self.nodes.first().map(|n| Aabb { min: n.min, max: n.max })
+        self.bounds
     }
 
     fn ray_hit(&self, slot: usize, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> RayHit {
@@ -225,20 +248,20 @@ impl MeshBvh {
     /// The nearest triangle point with squared distance `≤ bound`:
     /// `(slot, point, barycentric, squared distance)`.
     fn nearest(&self, p: Vec3, bound: f32) -> Option<(usize, Vec3, Vec3, f32)> {
-        if self.nodes.is_empty() || box_d2(&self.nodes[0], p) > bound * SLACK {
+        if self.nodes.is_empty() {
             return None;
         }
+        let ps = [f32x4::splat(p.x), f32x4::splat(p.y), f32x4::splat(p.z)];
         let mut best: Option<(usize, Vec3, Vec3, f32)> = None;
         let mut best_d2 = bound;
         let mut best_id = u32::MAX;
-        let mut stack = [(0u32, 0f32); STACK];
+        let mut stack: [Entry; WIDE_STACK] = [(0, 0, 0.0); WIDE_STACK];
         let mut sp = 0usize;
-        let mut node = 0usize;
+        let (mut child, mut count) = (0u32, 0u32);
         loop {
-            let n = &self.nodes[node];
-            if n.count > 0 {
-                let first = n.index as usize;
-                for slot in first..first + n.count as usize {
+            if count > 0 {
+                let first = child as usize;
+                for slot in first..first + count as usize {
                     let [a, b, c] = self.corners[slot];
                     let (q, w) = closest_on_triangle(p, a, b, c);
                     let d2 = (p - q).length_squared();
@@ -250,16 +273,11 @@ impl MeshBvh {
                     }
                 }
             } else {
-                let (l, r) = (node + 1, n.index as usize);
-                let dl = box_d2(&self.nodes[l], p);
-                let dr = box_d2(&self.nodes[r], p);
-                let (near, dn, far, df) = if dl <= dr { (l, dl, r, dr) } else { (r, dr, l, dl) };
-                if dn <= best_d2 * SLACK {
-                    if df <= best_d2 * SLACK {
-                        stack[sp] = (index(far), df);
-                        sp += 1;
-                    }
-                    node = near;
+                let w = &self.nodes[child as usize];
+                let (d2, used) = w.d2(&ps);
+                let mask = (d2.simd_le(f32x4::splat(best_d2 * SLACK)) & used).to_bitmask();
+                if mask != 0 {
+                    (child, count) = push_sorted(w, mask, d2.to_array(), &mut stack, &mut sp);
                     continue;
                 }
             }
@@ -268,9 +286,9 @@ impl MeshBvh {
                     return best;
                 }
                 sp -= 1;
-                let (k, d) = stack[sp];
+                let (c, n, d) = stack[sp];
                 if d <= best_d2 * SLACK {
-                    node = k as usize;
+                    (child, count) = (c, n);
                     break;
                 }
             }
@@ -317,18 +335,15 @@ impl MeshBvh {
             return;
         }
         // A slightly generous bound for the boxes; the exact test is per triangle.
-        let bound = radius * radius * SLACK;
-        let mut stack = [0u32; STACK];
+        let bound = f32x4::splat(radius * radius * SLACK);
+        let ps = [f32x4::splat(center.x), f32x4::splat(center.y), f32x4::splat(center.z)];
+        let mut stack: [Entry; WIDE_STACK] = [(0, 0, 0.0); WIDE_STACK];
         let mut sp = 0usize;
-        let mut node = 0usize;
-        if box_d2(&self.nodes[0], center) > bound {
-            return;
-        }
+        let (mut child, mut count) = (0u32, 0u32);
         loop {
-            let n = &self.nodes[node];
-            if n.count > 0 {
-                let first = n.index as usize;
-                for slot in first..first + n.count as usize {
+            if count > 0 {
+                let first = child as usize;
+                for slot in first..first + count as usize {
                     let [a, b, c] = self.corners[slot];
                     let (q, w) = closest_on_triangle(center, a, b, c);
                     let dist = (center - q).length();
@@ -337,32 +352,29 @@ impl MeshBvh {
                     }
                 }
             } else {
-                let (l, r) = (node + 1, n.index as usize);
-                let hl = box_d2(&self.nodes[l], center) <= bound;
-                let hr = box_d2(&self.nodes[r], center) <= bound;
-                match (hl, hr) {
-                    (true, true) => {
-                        stack[sp] = index(r);
+                let w = &self.nodes[child as usize];
+                let (d2, used) = w.d2(&ps);
+                let mut mask = (d2.simd_le(bound) & used).to_bitmask();
+                if mask != 0 {
+                    // Visit the lowest lane now, push the others.
+                    let first = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    while mask != 0 {
+                        let k = 31 - mask.leading_zeros() as usize;
+                        let (c, n) = w.lane(k);
+                        stack[sp] = (c, n, 0.0);
                         sp += 1;
-                        node = l;
-                        continue;
+                        mask &= !(1 << k);
                     }
-                    (true, false) => {
-                        node = l;
-                        continue;
-                    }
-                    (false, true) => {
-                        node = r;
-                        continue;
-                    }
-                    (false, false) => {}
+                    (child, count) = w.lane(first);
+                    continue;
                 }
             }
             if sp == 0 {
                 break;
             }
             sp -= 1;
-            node = stack[sp] as usize;
+            (child, count, _) = stack[sp];
         }
     }
 
@@ -423,19 +435,25 @@ impl RayCast for MeshBvh {
             return None;
         }
         let inv = dir.recip();
+        let neg = inv.cmplt(Vec3::ZERO);
+        let side = |axis: usize, far: bool| axis + if neg.test(axis) != far { 3 } else { 0 };
+        let r = WideRay {
+            o: [f32x4::splat(origin.x), f32x4::splat(origin.y), f32x4::splat(origin.z)],
+            inv: [f32x4::splat(inv.x), f32x4::splat(inv.y), f32x4::splat(inv.z)],
+            near: [side(0, false), side(1, false), side(2, false)],
+            far: [side(0, true), side(1, true), side(2, true)],
+        };
         // (slot in leaf order, t, u, v)
         let mut best: Option<(usize, f32, f32, f32)> = None;
         let mut best_t = max_t;
         let mut best_id = u32::MAX;
-        let mut stack = [(0u32, 0f32); STACK];
+        let mut stack: [Entry; WIDE_STACK] = [(0, 0, 0.0); WIDE_STACK];
         let mut sp = 0usize;
-        let mut node = 0usize;
-        slab(&self.nodes[0], origin, inv, best_t)?;
+        let (mut child, mut count) = (0u32, 0u32);
         loop {
-            let n = &self.nodes[node];
-            if n.count > 0 {
-                let first = n.index as usize;
-                for slot in first..first + n.count as usize {
+            if count > 0 {
+                let first = child as usize;
+                for slot in first..first + count as usize {
                     let [a, b, c] = self.corners[slot];
                     if let Some((t, u, v)) = ray_triangle(origin, dir, a, b, c) {
                         let id = self.ids[slot];
@@ -447,26 +465,11 @@ impl RayCast for MeshBvh {
                     }
                 }
             } else {
-                let (l, r) = (node + 1, n.index as usize);
-                let tl = slab(&self.nodes[l], origin, inv, best_t);
-                let tr = slab(&self.nodes[r], origin, inv, best_t);
-                match (tl, tr) {
-                    (Some(a), Some(b)) => {
-                        let (near, far, tf) = if a <= b { (l, r, b) } else { (r, l, a) };
-                        stack[sp] = (index(far), tf);
-                        sp += 1;
-                        node = near;
-                        continue;
-                    }
-                    (Some(_), None) => {
-                        node = l;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        node = r;
-                        continue;
-                    }
-                    (None, None) => {}
+                let w = &self.nodes[child as usize];
+                let (enter, mask) = w.slab(&r, best_t);
+                if mask != 0 {
+                    (child, count) = push_sorted(w, mask, enter.to_array(), &mut stack, &mut sp);
+                    continue;
                 }
             }
             // Pop the next node still worth visiting.
@@ -475,9 +478,9 @@ impl RayCast for MeshBvh {
                     return best.map(|(slot, t, u, v)| self.ray_hit(slot, origin, dir, t, u, v));
                 }
                 sp -= 1;
-                let (k, t_entry) = stack[sp];
+                let (c, n, t_entry) = stack[sp];
                 if t_entry <= best_t * SLACK {
-                    node = k as usize;
+                    (child, count) = (c, n);
                     break;
                 }
             }
@@ -850,26 +853,170 @@ fn best_split(
     best
 }
 
-/// The entry parameter of the ray into the node's box within `[0, t_max]`,
-/// or `None` if it misses. NaN slab values (a ray lying in a face plane of
-/// the padded box, which then cannot reach the triangles inside) count as
-/// a miss.
-#[inline(always)]
-fn slab(n: &Node, o: Vec3, inv: Vec3, t_max: f32) -> Option<f32> {
-    let t0 = (n.min - o) * inv;
-    let t1 = (n.max - o) * inv;
-    let lo = t0.min(t1);
-    let hi = t0.max(t1);
-    let enter = lo.x.max(lo.y).max(lo.z).max(0.0);
-    let exit = hi.x.min(hi.y).min(hi.z).min(t_max) * SLACK;
-    (enter <= exit).then_some(enter)
+/// One node of the 4-wide tree: the padded boxes of up to four children,
+/// lane by lane (`bounds[axis]` the lower and `bounds[3 + axis]` the upper
+/// bound on that axis). Lane `i` is a leaf of triangles
+/// `child[i] .. child[i] + count[i]` in leaf order when `count[i] > 0`,
+/// else the 4-wide node `child[i]`; unused lanes have the empty box
+/// (`+∞` below, `−∞` above), which no query enters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+struct Wide {
+    bounds: [[f32; 4]; 6],
+    child: [u32; 4],
+    count: [u32; 4],
 }
 
-/// Squared distance from `p` to the node's box (0 inside).
+const EMPTY_WIDE: Wide = Wide {
+    bounds: [
+        [f32::INFINITY; 4],
+        [f32::INFINITY; 4],
+        [f32::INFINITY; 4],
+        [f32::NEG_INFINITY; 4],
+        [f32::NEG_INFINITY; 4],
+        [f32::NEG_INFINITY; 4],
+    ],
+    child: [0; 4],
+    count: [0; 4],
+};
+
+impl Wide {
+    #[inline(always)]
+    fn lane(&self, k: usize) -> (u32, u32) {
+        (self.child[k], self.count[k])
+    }
+
+    /// Squared distances from `p` (splat per axis) to the four boxes (0
+    /// inside), and the mask of the used lanes.
+    #[inline(always)]
+    fn d2(&self, p: &[f32x4; 3]) -> (f32x4, f32x4) {
+        let b = &self.bounds;
+        let lo = [f32x4::new(b[0]), f32x4::new(b[1]), f32x4::new(b[2])];
+        let hi = [f32x4::new(b[3]), f32x4::new(b[4]), f32x4::new(b[5])];
+        let zero = f32x4::ZERO;
+        let dx = (lo[0] - p[0]).fast_max(p[0] - hi[0]).fast_max(zero);
+        let dy = (lo[1] - p[1]).fast_max(p[1] - hi[1]).fast_max(zero);
+        let dz = (lo[2] - p[2]).fast_max(p[2] - hi[2]).fast_max(zero);
+        (dx * dx + dy * dy + dz * dz, lo[0].simd_le(hi[0]))
+    }
+
+    /// The four slab tests of a ray: the entry parameters, and the mask of
+    /// the boxes entered within `[0, t_max]` (with [`SLACK`]). `near[axis]`
+    /// indexes the bound a ray meets first on that axis, `far[axis]` the
+    /// other. A NaN slab value (a ray lying in a face plane of a padded box,
+    /// which then cannot reach the triangles inside) may count either way.
+    #[inline(always)]
+    fn slab(&self, r: &WideRay, t_max: f32) -> (f32x4, u32) {
+        let b = &self.bounds;
+        let t = |k: usize, axis: usize| (f32x4::new(b[k]) - r.o[axis]) * r.inv[axis];
+        let enter = t(r.near[0], 0)
+            .fast_max(t(r.near[1], 1))
+            .fast_max(t(r.near[2], 2).fast_max(f32x4::ZERO));
+        let exit = t(r.far[0], 0)
+            .fast_min(t(r.far[1], 1))
+            .fast_min(t(r.far[2], 2).fast_min(f32x4::splat(t_max)))
+            * f32x4::splat(SLACK);
+        (enter, enter.simd_le(exit).to_bitmask())
+    }
+}
+
+/// A ray's splat origin and inverse direction, and the bound it meets
+/// first on each axis (the lower one where the direction is positive).
+struct WideRay {
+    o: [f32x4; 3],
+    inv: [f32x4; 3],
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+/// Stack entries of the 4-wide traversals: `(child, count, key)` as in a
+/// [`Wide`] lane, with the entry parameter or squared distance it was
+/// pushed with.
+type Entry = (u32, u32, f32);
+
+/// Push the lanes of `mask` but the one with the least `key` onto the
+/// stack, the greatest first (ties: the lower lane is visited first), and
+/// return the least one.
 #[inline(always)]
-fn box_d2(n: &Node, p: Vec3) -> f32 {
-    let d = (n.min - p).max(p - n.max).max(Vec3::ZERO);
-    d.length_squared()
+fn push_sorted(
+    w: &Wide,
+    mask: u32,
+    key: [f32; 4],
+    stack: &mut [Entry; WIDE_STACK],
+    sp: &mut usize,
+) -> (u32, u32) {
+    let mut lanes = [0usize; 4];
+    let mut n = 0;
+    for (k, lane) in (0..4).filter(|k| (mask >> k) & 1 != 0).enumerate() {
+        // Insertion sort, descending by key.
+        let mut i = k;
+        while i > 0 && key[lanes[i - 1]] < key[lane] {
+            lanes[i] = lanes[i - 1];
+            i -= 1;
+        }
+        lanes[i] = lane;
+        n = k + 1;
+    }
+    for &lane in &lanes[..n - 1] {
+        let (c, m) = w.lane(lane);
+        stack[*sp] = (c, m, key[lane]);
+        *sp += 1;
+    }
+    w.lane(lanes[n - 1])
+}
+
+/// Stack size of the 4-wide traversals: a node pushes at most three lanes,
+/// and the 4-wide tree is no deeper than the binary one.
+const WIDE_STACK: usize = 3 * (MAX_DEPTH + 1) + 1;
+
+/// Collapse the binary tree into the 4-wide one, depth-first: each 4-wide
+/// node takes a binary node's children and opens the inner child of
+/// largest surface area until it has four (the collapse of Wald, Benthin
+/// and Boulos 2008, "Getting rid of packets: efficient SIMD single-ray
+/// traversal using multi-branching BVHs").
+fn widen(bin: &[Node]) -> Vec<Wide> {
+    let mut out = Vec::with_capacity(bin.len() / 3 + 1);
+    if !bin.is_empty() {
+        widen_node(bin, 0, &mut out);
+    }
+    out
+}
+
+fn widen_node(bin: &[Node], b: usize, out: &mut Vec<Wide>) -> usize {
+    let area = |n: &Node| half_area(Vec3A::from(n.min), Vec3A::from(n.max));
+    let mut kids = [b, 0, 0, 0];
+    let mut k = 1;
+    if bin[b].count == 0 {
+        kids[..2].copy_from_slice(&[b + 1, bin[b].index as usize]);
+        k = 2;
+        while k < 4 {
+            let mut open: Option<(usize, f32)> = None;
+            for (i, &c) in kids[..k].iter().enumerate() {
+                if bin[c].count == 0 && open.is_none_or(|o| area(&bin[c]) > o.1) {
+                    open = Some((i, area(&bin[c])));
+                }
+            }
+            let Some((i, _)) = open else { break };
+            let c = kids[i];
+            kids[i] = c + 1;
+            kids[k] = bin[c].index as usize;
+            k += 1;
+        }
+    }
+    let me = out.len();
+    out.push(EMPTY_WIDE);
+    let mut w = EMPTY_WIDE;
+    for (lane, &c) in kids[..k].iter().enumerate() {
+        let n = bin[c];
+        for axis in 0..3 {
+            w.bounds[axis][lane] = n.min[axis];
+            w.bounds[3 + axis][lane] = n.max[axis];
+        }
+        (w.child[lane], w.count[lane]) =
+            if n.count > 0 { (n.index, n.count) } else { (index(widen_node(bin, c, out)), 0) };
+    }
+    out[me] = w;
+    me
 }
 
 /// Möller–Trumbore: `(t, u, v)` of the ray's crossing of the triangle's

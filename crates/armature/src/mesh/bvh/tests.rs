@@ -421,35 +421,72 @@ fn invalid_meshes_are_rejected() {
     assert!(MeshBvh::new(&m).is_ok());
 }
 
-#[test]
-fn tree_is_well_formed() {
-    let mesh = soup(5000, 12);
-    let bvh = MeshBvh::new(&mesh).unwrap();
+/// The padded box of lane `l` of a 4-wide node.
+fn lane_box(w: &Wide, l: usize) -> (Vec3, Vec3) {
+    let b = &w.bounds;
+    (Vec3::new(b[0][l], b[1][l], b[2][l]), Vec3::new(b[3][l], b[4][l], b[5][l]))
+}
+
+/// Every triangle reached once, boxes nested, leaves small, lanes used
+/// from the first, empty lanes empty; returns the depth of the 4-wide tree.
+fn check_tree(bvh: &MeshBvh) -> usize {
     let mut seen = vec![false; bvh.triangle_count()];
+    let mut visited = vec![false; bvh.nodes.len()];
     let mut max_depth = 0;
-    let mut stack = vec![(0usize, 0usize)];
-    while let Some((k, depth)) = stack.pop() {
+    let root = bvh.bounds().unwrap();
+    let mut stack = vec![(0usize, 0usize, root.min, root.max)];
+    while let Some((k, depth, pmin, pmax)) = stack.pop() {
+        assert!(!visited[k]);
+        visited[k] = true;
         max_depth = max_depth.max(depth);
-        let n = bvh.nodes[k];
-        if n.count > 0 {
-            assert!(n.count as usize <= MAX_LEAF || depth == MAX_DEPTH);
-            for s in n.index as usize..(n.index + n.count) as usize {
-                assert!(!seen[s]);
-                seen[s] = true;
-                for p in bvh.corners[s] {
-                    assert!(p.cmpge(n.min).all() && p.cmple(n.max).all());
+        let w = bvh.nodes[k];
+        let used = (0..4).take_while(|&l| w.bounds[0][l] <= w.bounds[3][l]).count();
+        assert!(used >= 1);
+        // Only a root over a single leaf has one lane.
+        assert!(used >= 2 || (k == 0 && w.count[0] > 0));
+        for l in used..4 {
+            let (min, max) = lane_box(&w, l);
+            assert_eq!((min, max), (Vec3::INFINITY, Vec3::NEG_INFINITY));
+            assert_eq!((w.child[l], w.count[l]), (0, 0));
+        }
+        for l in 0..used {
+            let (min, max) = lane_box(&w, l);
+            assert!(min.cmpge(pmin - 1e-3).all() && max.cmple(pmax + 1e-3).all());
+            if w.count[l] > 0 {
+                assert!(w.count[l] as usize <= MAX_LEAF);
+                for s in w.child[l] as usize..(w.child[l] + w.count[l]) as usize {
+                    assert!(!seen[s]);
+                    seen[s] = true;
+                    for p in bvh.corners[s] {
+                        // Strictly inside: the padding.
+                        assert!(p.cmpgt(min).all() && p.cmplt(max).all());
+                    }
                 }
-            }
-        } else {
-            for c in [k + 1, n.index as usize] {
-                let ch = bvh.nodes[c];
-                assert!(ch.min.cmpge(n.min - 1e-3).all() && ch.max.cmple(n.max + 1e-3).all());
-                stack.push((c, depth + 1));
+            } else {
+                stack.push((w.child[l] as usize, depth + 1, min, max));
             }
         }
     }
     assert!(seen.iter().all(|&s| s));
-    assert!(max_depth < 40, "{max_depth}");
+    assert!(visited.iter().all(|&s| s));
+    max_depth
+}
+
+#[test]
+fn tree_is_well_formed() {
+    let mesh = soup(5000, 12);
+    let bvh = MeshBvh::new(&mesh).unwrap();
+    let depth = check_tree(&bvh);
+    assert!(depth < 20, "{depth}");
+    for (name, mesh, _) in meshes() {
+        let bvh = MeshBvh::new(&mesh).unwrap();
+        let depth = check_tree(&bvh);
+        assert!(depth < 20, "{name}: {depth}");
+        // Collapsed: fewer than `n − 1` binary inner nodes, mostly three to
+        // a 4-wide node (a soup of overlapping triangles has many leaves of
+        // one triangle).
+        assert!(bvh.node_count() * 2 <= bvh.triangle_count(), "{name}: {}", bvh.node_count());
+    }
     // Coincident triangles (identical centroids) still split into small leaves.
     let mut m = Mesh::new();
     for k in 0..100u32 {
@@ -457,7 +494,8 @@ fn tree_is_well_formed() {
         m.indices.extend([3 * k, 3 * k + 1, 3 * k + 2]);
     }
     let bvh = MeshBvh::new(&m).unwrap();
-    assert!(bvh.nodes.iter().all(|n| n.count as usize <= MAX_LEAF));
+    check_tree(&bvh);
+    assert!(bvh.nodes.iter().all(|n| n.count.iter().all(|&c| c as usize <= MAX_LEAF)));
     assert_eq!(
         bvh.cast_ray(Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z), 2.0)
             .unwrap()
@@ -467,6 +505,203 @@ fn tree_is_well_formed() {
         0
     );
     assert_eq!(bvh.sphere_contacts(Vec3::new(0.2, 0.2, 0.1), 0.2).len(), 100);
+}
+
+/// The same hierarchy whatever the number of threads that build it.
+#[cfg(feature = "rayon")]
+#[test]
+fn tree_does_not_depend_on_threads() {
+    let mesh = soup(3 * PARALLEL, 21);
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
+    let a = one.install(|| MeshBvh::new(&mesh).unwrap());
+    let b = four.install(|| MeshBvh::new(&mesh).unwrap());
+    assert!(a.node_count() > 1000);
+    assert!(a == b);
+    check_tree(&a);
+}
+
+/// Every query against brute force, exactly (the same per-triangle
+/// arithmetic gives the same numbers, and ties go to the lower index):
+/// random rays (some along axes, so with zero direction components),
+/// `rays`, random points and spheres, all around `lo .. hi`.
+fn agree_exactly(name: &str, mesh: &Mesh, rays: &[(Vec3, Vec3)], seed: u64) {
+    let bvh = MeshBvh::new(mesh).unwrap();
+    check_tree(&bvh);
+    let tris = brute::tris(&bvh);
+    let b = bvh.bounds().unwrap();
+    let (lo, hi) = (b.min - (b.max - b.min) * 0.5 - 0.1, b.max + (b.max - b.min) * 0.5 + 0.1);
+    let mut rng = Rng::new(seed);
+    let point = |rng: &mut Rng| {
+        Vec3::new(rng.range(lo.x, hi.x), rng.range(lo.y, hi.y), rng.range(lo.z, hi.z))
+    };
+    let axes = [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z];
+    let mut all: Vec<(Vec3, Vec3, f32)> =
+        rays.iter().map(|&(o, d)| (o, d, f32::INFINITY)).collect();
+    for k in 0..600 {
+        let o = point(&mut rng);
+        let d = match k % 3 {
+            0 => point(&mut rng) - o,
+            1 => axes[k % 6],
+            _ => rng.dir(),
+        };
+        all.push((o, d, if k % 7 == 0 { rng.range(0.0, 1.0) } else { f32::INFINITY }));
+    }
+    let mut hits = 0;
+    for (k, &(o, d, max_t)) in all.iter().enumerate() {
+        let got = bvh.cast_ray(Ray::new(o, d), max_t);
+        let want = brute::ray(&tris, o, d, max_t);
+        let got_tid = got.map(|h| (h.t, h.feature.triangle().unwrap() as u32));
+        assert_eq!(got_tid, want, "{name} ray {k} from {o} along {d}");
+        if let Some(h) = got {
+            hits += 1;
+            // Barycentrics as the per-triangle test gives them.
+            let [a, b, c] =
+                bvh.triangles()[h.feature.triangle().unwrap()].map(|i| mesh.positions[i as usize]);
+            let (t, u, v) = ray_triangle(o, d, a, b, c).unwrap();
+            assert_eq!(t, h.t);
+            assert_eq!(h.feature.barycentric(), Some(Vec3::new(1.0 - u - v, u, v)));
+        }
+    }
+    assert!(hits > 0 || tris.is_empty(), "{name}: no ray hit");
+    for k in 0..400 {
+        let p = if k % 4 == 0 {
+            let (_, [a, b, c]) = tris[k % tris.len()];
+            // On a corner, an edge or the face of a triangle.
+            [a, (a + b) * 0.5, (a + b + c) / 3.0, b][k / 4 % 4]
+        } else {
+            point(&mut rng)
+        };
+        let got = bvh.closest_point(p).unwrap();
+        let (d, _) = brute::closest(&tris, p).unwrap();
+        assert_eq!(got.distance, d, "{name} point {k} at {p}");
+        let id = got.feature.triangle().unwrap();
+        let &(_, [a, b, c]) = tris.iter().find(|t| t.0 as usize == id).unwrap();
+        assert_eq!(
+            closest_on_triangle(p, a, b, c),
+            (got.point, got.feature.barycentric().unwrap())
+        );
+        let r = d * rng.range(0.5, 2.0) + if k % 5 == 0 { 0.0 } else { 0.05 };
+        let want = brute::sphere(&tris, p, r);
+        let mut got: Vec<(u32, f32)> = bvh
+            .sphere_contacts(p, r)
+            .iter()
+            .map(|x| (x.feature.triangle().unwrap() as u32, x.depth))
+            .collect();
+        got.sort_unstable_by_key(|x| x.0);
+        assert_eq!(got, want, "{name} sphere {k} at {p} r {r}");
+        // The deepest: the lowest index of the deepest ones.
+        let deepest = want.iter().fold(None, |m: Option<(u32, f32)>, &x| match m {
+            Some(m) if m.1 >= x.1 => Some(m),
+            _ => Some(x),
+        });
+        let got = bvh.sphere_contact(p, r).map(|c| (c.feature.triangle().unwrap() as u32, c.depth));
+        assert_eq!(got.map(|g| g.1), deepest.map(|g| g.1), "{name} deepest {k}");
+    }
+}
+
+/// Rays lying in the face planes of every node box and of every
+/// triangle's own box, moving within the plane (a zero direction
+/// component), across the box.
+fn face_rays(mesh: &Mesh) -> Vec<(Vec3, Vec3)> {
+    let bvh = MeshBvh::new(mesh).unwrap();
+    let mut boxes: Vec<(Vec3, Vec3)> = Vec::new();
+    for w in &bvh.nodes {
+        for l in 0..4 {
+            let (min, max) = lane_box(w, l);
+            if min.x <= max.x {
+                boxes.push((min, max));
+            }
+        }
+    }
+    for c in bvh.corners().iter().take(300) {
+        boxes.push((c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2])));
+    }
+    let mut rays = Vec::new();
+    for (k, &(min, max)) in boxes.iter().enumerate().take(600) {
+        let mid = (min + max) * 0.5;
+        for axis in 0..3 {
+            // In the plane `x[axis] = min` or `max`, from outside the box to its far side.
+            let mut o = min - (max - min);
+            o[axis] = if k % 2 == 0 { min[axis] } else { max[axis] };
+            let mut d = mid - o;
+            d[axis] = 0.0;
+            rays.push((o, d));
+            let mut d2 = d;
+            d2[(axis + 1) % 3] = 0.0;
+            rays.push((o, d2));
+        }
+    }
+    rays
+}
+
+#[test]
+fn wide_tree_agrees_with_brute_force_on_random_meshes() {
+    let mut rng = Rng::new(31);
+    for seed in 0..4 {
+        let mut m = soup(700 + 500 * seed as usize, 40 + seed);
+        // More degenerate triangles: repeated corners and collinear ones.
+        for k in 0..60u32 {
+            let a = rng.vec(-3.0, 3.0);
+            let b = rng.vec(-3.0, 3.0);
+            let base = m.positions.len() as u32;
+            m.positions.extend([a, if k % 2 == 0 { a } else { b }, a + (b - a) * 2.0]);
+            m.indices.extend([base, base + 1, base + 2]);
+        }
+        let rays = face_rays(&m);
+        agree_exactly(&format!("soup {seed}"), &m, &rays, seed);
+    }
+}
+
+#[test]
+fn wide_tree_agrees_with_brute_force_on_special_meshes() {
+    // A single triangle.
+    let one = Mesh {
+        positions: vec![Vec3::ZERO, Vec3::X, Vec3::new(0.3, 0.8, 0.2)],
+        indices: vec![0, 1, 2],
+        ..Mesh::default()
+    };
+    agree_exactly("one", &one, &face_rays(&one), 1);
+    // Coincident centroids: triangles turned about one centre, and copies.
+    let mut spin = Mesh::new();
+    let mut rng = Rng::new(8);
+    for k in 0..300u32 {
+        let (c, s) = (k as f32 * 0.37).sin_cos();
+        let a = Vec3::new(c, s, 0.1 * (k % 7) as f32);
+        let b = Vec3::new(-s, c * 0.5, rng.range(-1.0, 1.0));
+        let base = spin.positions.len() as u32;
+        // The three corners sum to zero: every centroid is the origin.
+        spin.positions.extend([a, b, -a - b]);
+        spin.indices.extend([base, base + 1, base + 2]);
+        if k % 10 == 0 {
+            spin.indices.extend([base, base + 1, base + 2]);
+        }
+    }
+    agree_exactly("spin", &spin, &face_rays(&spin), 2);
+    // A flat mesh (all z = 0): a jittered grid, with rays in its plane.
+    let mut flat = Mesh::new();
+    let n = 40u32;
+    for j in 0..=n {
+        for i in 0..=n {
+            let jit = if i % 3 == 0 { rng.range(-0.2, 0.2) } else { 0.0 };
+            flat.positions.push(Vec3::new(i as f32 + jit, j as f32 * 0.5, 0.0));
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let v = j * (n + 1) + i;
+            flat.indices.extend([v, v + 1, v + n + 2, v, v + n + 2, v + n + 1]);
+        }
+    }
+    let mut rays = face_rays(&flat);
+    for k in 0..200 {
+        let o = Vec3::new(rng.range(-5.0, 45.0), rng.range(-5.0, 25.0), 0.0);
+        // In the plane (never a hit), and through it.
+        rays.push((o, Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), 0.0)));
+        rays.push((o + Vec3::Z * (k as f32 * 0.01), Vec3::new(0.0, 0.0, -1.0)));
+        rays.push((o + Vec3::Z, rng.vec(-1.0, 1.0) - Vec3::Z));
+    }
+    agree_exactly("flat", &flat, &rays, 3);
 }
 
 /// The per-triangle primitives against independent f64 computations.
