@@ -185,7 +185,7 @@ impl MeshBvh {
         let mut nodes = Vec::with_capacity(items.len() / 2 + 1);
         if !items.is_empty() {
             let bounds = Bounds::of(&items);
-            build(&mut nodes, &mut items, 0, 0, &bounds);
+            build(&mut nodes, &mut items, 0, 0, &bounds, &mut Vec::new());
         }
         let bounds = nodes.first().map(|n: &Node| Aabb { min: n.min, max: n.max });
         let nodes = widen(&nodes);
@@ -682,6 +682,7 @@ fn build(
     offset: usize,
     depth: usize,
     bounds: &Bounds,
+    scratch: &mut Vec<Bin>,
 ) -> usize {
     let Bounds { min, max, cmin, cmax } = *bounds;
     let pad = min.abs().max(max.abs()).max_element() * PAD + f32::MIN_POSITIVE;
@@ -701,7 +702,7 @@ fn build(
     let extent = cmax - cmin;
     let scale = Vec3A::select(extent.cmpgt(Vec3A::ZERO), bins as f32 / extent, Vec3A::ZERO);
     let binning = Binning { c0: cmin, scale, bins };
-    let (mid, lb, rb) = match best_split(items, &binning, extent, half_area(min, max)) {
+    let (mid, lb, rb) = match best_split(items, &binning, extent, half_area(min, max), scratch) {
         Some((axis, k, cost)) if cost < n as f32 || n > MAX_LEAF => {
             partition(items, |it| binning.on(it.centroid2(), axis) < k)
         }
@@ -716,7 +717,7 @@ fn build(
         (mid, lb, rb)
     };
     let (left, right) = items.split_at_mut(mid);
-    let r = build_children(nodes, (left, &lb), (right, &rb), offset, mid, depth + 1);
+    let r = build_children(nodes, (left, &lb), (right, &rb), offset, mid, depth + 1, scratch);
     nodes[me].index = index(r);
     nodes[me].count = 0;
     me
@@ -732,18 +733,19 @@ fn build_children(
     offset: usize,
     mid: usize,
     depth: usize,
+    scratch: &mut Vec<Bin>,
 ) -> usize {
     if left.len() + right.len() < PARALLEL {
-        build(nodes, left, offset, depth, lb);
-        return build(nodes, right, offset + mid, depth, rb);
+        build(nodes, left, offset, depth, lb, scratch);
+        return build(nodes, right, offset + mid, depth, rb, scratch);
     }
     // The right subtree into its own array, spliced in after the left one
     // with its inner nodes' child indices shifted: the same array as the
     // serial build gives.
     let mut rn = Vec::with_capacity(right.len() / 2 + 1);
     rayon::join(
-        || build(nodes, left, offset, depth, lb),
-        || build(&mut rn, right, offset + mid, depth, rb),
+        || build(nodes, left, offset, depth, lb, scratch),
+        || build(&mut rn, right, offset + mid, depth, rb, &mut Vec::new()),
     );
     let base = nodes.len();
     let shift = index(base);
@@ -766,9 +768,10 @@ fn build_children(
     offset: usize,
     mid: usize,
     depth: usize,
+    scratch: &mut Vec<Bin>,
 ) -> usize {
-    build(nodes, left, offset, depth, lb);
-    build(nodes, right, offset + mid, depth, rb)
+    build(nodes, left, offset, depth, lb, scratch);
+    build(nodes, right, offset + mid, depth, rb, scratch)
 }
 
 /// Reorder `items` so that those where `left` holds come first (in place,
@@ -811,11 +814,14 @@ fn best_split(
     binning: &Binning,
     extent: Vec3A,
     area: f32,
+    scratch: &mut Vec<Bin>,
 ) -> Option<(usize, u32, f32)> {
     let nb = binning.bins as usize;
-    // Axis-major bins on the stack.
-    let mut all = [EMPTY_BIN; 3 * BINS];
-    let bins = &mut all[..3 * nb];
+    // One reused buffer of `3 × nb` bins, axis-major (small nodes clear
+    // only the few bins they use).
+    scratch.clear();
+    scratch.resize(3 * nb, EMPTY_BIN);
+    let bins = &mut scratch[..];
     for it in items {
         let k = binning.of(it.centroid2());
         bins[k.x as usize].add(it.min, it.max, 1);
