@@ -39,9 +39,10 @@
 //!
 //! parry3d's `TriMesh` answers the same queries; `armature-bench`'s
 //! `collide` area times both on the same tessellated sphere and torus of
-//! about 100 000 triangles, and ours is 1.4–1.8× faster per ray, closest
-//! point and sphere-contact query and 28–45× faster for the deepest contact
-//! (the measured medians: `crates/armature-bench/README.md`).
+//! about 100 000 triangles, and ours is 2.2–2.3× faster per ray, 1.7× per
+//! closest point, 1.5× per sphere-contacts query, 33–43× for the deepest
+//! contact, and builds 1.1–1.3× faster (the measured medians, on a busy
+//! 2-core machine: `crates/armature-bench/README.md`).
 //!
 //! Beyond speed: parry's ray cast missed a true first hit (confirmed by an
 //! `f64` reference) on 1 of 100 000 torus rays in a larger run, it gives no
