@@ -7,22 +7,42 @@
 //!
 //! ## The hierarchy
 //!
-//! [`MeshBvh::new`] builds a binary tree top-down with the surface area
-//! heuristic over 16 centroid bins per axis, stopping where a leaf is no
-//! more expensive than the best split (at most 8 triangles, at most 60
-//! levels). Nodes are flattened depth-first into one array of 32-byte
-//! records (the left child follows its parent), and the triangles' corners
-//! are copied into leaf order, so a query walks memory that is mostly
-//! contiguous. Node boxes are padded by a relative `2⁻²⁰` so that rays lying
-//! exactly in a box face, and rounding in the slab test, never lose a hit.
+//! [`MeshBvh::new`] first builds a binary tree top-down with the surface
+//! area heuristic over 16 centroid bins per axis, all three axes binned in
+//! one pass (Wald 2007, "On fast construction of SAH-based bounding volume
+//! hierarchies"), stopping where a leaf is no more expensive than the best
+//! split (at most 8 triangles, at most 60 levels). Each node is partitioned
+//! in place once, from both ends, and that pass also gathers both children's
+//! boxes and centroid boxes, so no node rescans its triangles for bounds.
+//! With the `rayon` feature, the two halves of a node over 8192 triangles or
+//! more are built on two threads, the right one into its own array that is
+//! then appended after the left one: the nodes come out in the same
+//! depth-first order, so the tree is the same whatever the thread count.
+//!
+//! The binary tree is then collapsed into a 4-wide one (Wald, Benthin and
+//! Boulos 2008, "Getting rid of packets: efficient SIMD single-ray traversal
+//! using multi-branching BVHs"): a 4-wide node takes a binary node's two
+//! children and replaces the inner child of largest surface area by its
+//! own two until it has four. Each 4-wide node keeps its children's boxes
+//! lane by lane (128 bytes, one [`wide::f32x4`] per bound and axis), so a
+//! query tests all four children at once: the ray slab (with each axis's
+//! near and far bound picked once per ray by the direction's sign), the
+//! point–box distance, the sphere–box overlap. The ray and closest-point
+//! queries visit the children nearest first and skip any whose entry
+//! parameter or distance is already beyond the best answer. The nodes are
+//! stored depth-first, and the triangles' corners are copied into leaf
+//! order, so a query walks memory that is mostly contiguous. Node boxes are
+//! padded by a relative `2⁻²⁰` so that rays lying exactly in a box face,
+//! and rounding in the box tests, never lose a hit.
 //!
 //! ## Why our own and not parry3d
 //!
 //! parry3d's `TriMesh` answers the same queries; `armature-bench`'s
 //! `collide` area times both on the same tessellated sphere and torus of
-//! about 100 000 triangles, and ours is 1.4–1.8× faster per ray, closest
-//! point and sphere-contact query and 28–45× faster for the deepest contact
-//! (the measured medians: `crates/armature-bench/README.md`).
+//! about 100 000 triangles, and ours is 2.2–2.3× faster per ray, 1.7× per
+//! closest point, 1.5× per sphere-contacts query, 33–43× for the deepest
+//! contact, and builds 1.1–1.3× faster (the measured medians, on a busy
+//! 2-core machine: `crates/armature-bench/README.md`).
 //!
 //! Beyond speed: parry's ray cast missed a true first hit (confirmed by an
 //! `f64` reference) on 1 of 100 000 torus rays in a larger run, it gives no
@@ -62,6 +82,7 @@ use crate::collide::{
 };
 use crate::error::MeshError;
 use glam::{Vec3, Vec3A};
+use wide::f32x4;
 
 /// One flattened node: a leaf when `count > 0` (triangles
 /// `index .. index + count` in leaf order), else an inner node whose left
@@ -104,7 +125,10 @@ struct Node {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeshBvh {
-    nodes: Vec<Node>,
+    /// The 4-wide tree, root first.
+    nodes: Vec<Wide>,
+    /// The root's padded box.
+    bounds: Option<Aabb>,
     /// Corners of the non-degenerate triangles, in leaf order.
     corners: Vec<[Vec3; 3]>,
     /// For each entry of `corners`, its index into `triangles`.
@@ -117,11 +141,8 @@ pub struct MeshBvh {
 const BINS: usize = 16;
 /// The most triangles in a leaf unless no split separates them.
 const MAX_LEAF: usize = 8;
-/// The deepest level; queries keep a stack of this many nodes.
+/// The deepest level of the binary tree (and so of the 4-wide one).
 const MAX_DEPTH: usize = 60;
-/// Stack size of the traversals (the tree's depth is at most `MAX_DEPTH`).
-const STACK: usize = 64;
-const _: () = assert!(MAX_DEPTH < STACK);
 /// Relative padding of node boxes.
 const PAD: f32 = 1.0 / (1u32 << 20) as f32;
 /// Relative slack of the pruning tests (ray parameters, squared
@@ -164,11 +185,14 @@ impl MeshBvh {
         }
         let mut nodes = Vec::with_capacity(items.len() / 2 + 1);
         if !items.is_empty() {
-            build(&mut nodes, &mut items, 0, 0, &mut Vec::new());
+            let bounds = Bounds::of(&items);
+            build(&mut nodes, &mut items, 0, 0, &bounds, &mut Vec::new());
         }
+        let bounds = nodes.first().map(|n: &Node| Aabb { min: n.min, max: n.max });
+        let nodes = widen(&nodes);
         let ids: Vec<u32> = items.iter().map(|it| it.triangle).collect();
         let corners = ids.iter().map(|&t| triangles[t as usize].map(|k| p[k as usize])).collect();
-        Ok(Self { nodes, corners, ids, triangles })
+        Ok(Self { nodes, bounds, corners, ids, triangles })
     }
 
     /// The mesh's triangles as [`Mesh::triangles`] decoded them; every
@@ -193,7 +217,8 @@ impl MeshBvh {
         self.corners.len()
     }
 
-    /// Number of nodes (`0` for a mesh without non-degenerate triangles).
+    /// Number of 4-wide nodes (`0` for a mesh without non-degenerate
+    /// triangles).
     #[must_use]
     pub fn node_count(&self) -> usize {
         self.nodes.len()
@@ -203,7 +228,7 @@ impl MeshBvh {
     /// the nodes are), or `None` when there are none.
     #[must_use]
     pub fn bounds(&self) -> Option<Aabb> {
-        self.nodes.first().map(|n| Aabb { min: n.min, max: n.max })
+        self.bounds
     }
 
     fn ray_hit(&self, slot: usize, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> RayHit {
@@ -224,20 +249,20 @@ impl MeshBvh {
     /// The nearest triangle point with squared distance `≤ bound`:
     /// `(slot, point, barycentric, squared distance)`.
     fn nearest(&self, p: Vec3, bound: f32) -> Option<(usize, Vec3, Vec3, f32)> {
-        if self.nodes.is_empty() || box_d2(&self.nodes[0], p) > bound * SLACK {
+        if self.nodes.is_empty() {
             return None;
         }
+        let ps = [f32x4::splat(p.x), f32x4::splat(p.y), f32x4::splat(p.z)];
         let mut best: Option<(usize, Vec3, Vec3, f32)> = None;
         let mut best_d2 = bound;
         let mut best_id = u32::MAX;
-        let mut stack = [(0u32, 0f32); STACK];
+        let mut stack: [Entry; WIDE_STACK] = [(0, 0, 0.0); WIDE_STACK];
         let mut sp = 0usize;
-        let mut node = 0usize;
+        let (mut child, mut count) = (0u32, 0u32);
         loop {
-            let n = &self.nodes[node];
-            if n.count > 0 {
-                let first = n.index as usize;
-                for slot in first..first + n.count as usize {
+            if count > 0 {
+                let first = child as usize;
+                for slot in first..first + count as usize {
                     let [a, b, c] = self.corners[slot];
                     let (q, w) = closest_on_triangle(p, a, b, c);
                     let d2 = (p - q).length_squared();
@@ -249,16 +274,11 @@ impl MeshBvh {
                     }
                 }
             } else {
-                let (l, r) = (node + 1, n.index as usize);
-                let dl = box_d2(&self.nodes[l], p);
-                let dr = box_d2(&self.nodes[r], p);
-                let (near, dn, far, df) = if dl <= dr { (l, dl, r, dr) } else { (r, dr, l, dl) };
-                if dn <= best_d2 * SLACK {
-                    if df <= best_d2 * SLACK {
-                        stack[sp] = (index(far), df);
-                        sp += 1;
-                    }
-                    node = near;
+                let w = &self.nodes[child as usize];
+                let (d2, used) = w.d2(&ps);
+                let mask = (d2.simd_le(f32x4::splat(best_d2 * SLACK)) & used).to_bitmask();
+                if mask != 0 {
+                    (child, count) = push_sorted(w, mask, d2.to_array(), &mut stack, &mut sp);
                     continue;
                 }
             }
@@ -267,9 +287,9 @@ impl MeshBvh {
                     return best;
                 }
                 sp -= 1;
-                let (k, d) = stack[sp];
+                let (c, n, d) = stack[sp];
                 if d <= best_d2 * SLACK {
-                    node = k as usize;
+                    (child, count) = (c, n);
                     break;
                 }
             }
@@ -316,18 +336,15 @@ impl MeshBvh {
             return;
         }
         // A slightly generous bound for the boxes; the exact test is per triangle.
-        let bound = radius * radius * SLACK;
-        let mut stack = [0u32; STACK];
+        let bound = f32x4::splat(radius * radius * SLACK);
+        let ps = [f32x4::splat(center.x), f32x4::splat(center.y), f32x4::splat(center.z)];
+        let mut stack: [Entry; WIDE_STACK] = [(0, 0, 0.0); WIDE_STACK];
         let mut sp = 0usize;
-        let mut node = 0usize;
-        if box_d2(&self.nodes[0], center) > bound {
-            return;
-        }
+        let (mut child, mut count) = (0u32, 0u32);
         loop {
-            let n = &self.nodes[node];
-            if n.count > 0 {
-                let first = n.index as usize;
-                for slot in first..first + n.count as usize {
+            if count > 0 {
+                let first = child as usize;
+                for slot in first..first + count as usize {
                     let [a, b, c] = self.corners[slot];
                     let (q, w) = closest_on_triangle(center, a, b, c);
                     let dist = (center - q).length();
@@ -336,32 +353,29 @@ impl MeshBvh {
                     }
                 }
             } else {
-                let (l, r) = (node + 1, n.index as usize);
-                let hl = box_d2(&self.nodes[l], center) <= bound;
-                let hr = box_d2(&self.nodes[r], center) <= bound;
-                match (hl, hr) {
-                    (true, true) => {
-                        stack[sp] = index(r);
+                let w = &self.nodes[child as usize];
+                let (d2, used) = w.d2(&ps);
+                let mut mask = (d2.simd_le(bound) & used).to_bitmask();
+                if mask != 0 {
+                    // Visit the lowest lane now, push the others.
+                    let first = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    while mask != 0 {
+                        let k = 31 - mask.leading_zeros() as usize;
+                        let (c, n) = w.lane(k);
+                        stack[sp] = (c, n, 0.0);
                         sp += 1;
-                        node = l;
-                        continue;
+                        mask &= !(1 << k);
                     }
-                    (true, false) => {
-                        node = l;
-                        continue;
-                    }
-                    (false, true) => {
-                        node = r;
-                        continue;
-                    }
-                    (false, false) => {}
+                    (child, count) = w.lane(first);
+                    continue;
                 }
             }
             if sp == 0 {
                 break;
             }
             sp -= 1;
-            node = stack[sp] as usize;
+            (child, count, _) = stack[sp];
         }
     }
 
@@ -422,19 +436,25 @@ impl RayCast for MeshBvh {
             return None;
         }
         let inv = dir.recip();
+        let neg = inv.cmplt(Vec3::ZERO);
+        let side = |axis: usize, far: bool| axis + if neg.test(axis) != far { 3 } else { 0 };
+        let r = WideRay {
+            o: [f32x4::splat(origin.x), f32x4::splat(origin.y), f32x4::splat(origin.z)],
+            inv: [f32x4::splat(inv.x), f32x4::splat(inv.y), f32x4::splat(inv.z)],
+            near: [side(0, false), side(1, false), side(2, false)],
+            far: [side(0, true), side(1, true), side(2, true)],
+        };
         // (slot in leaf order, t, u, v)
         let mut best: Option<(usize, f32, f32, f32)> = None;
         let mut best_t = max_t;
         let mut best_id = u32::MAX;
-        let mut stack = [(0u32, 0f32); STACK];
+        let mut stack: [Entry; WIDE_STACK] = [(0, 0, 0.0); WIDE_STACK];
         let mut sp = 0usize;
-        let mut node = 0usize;
-        slab(&self.nodes[0], origin, inv, best_t)?;
+        let (mut child, mut count) = (0u32, 0u32);
         loop {
-            let n = &self.nodes[node];
-            if n.count > 0 {
-                let first = n.index as usize;
-                for slot in first..first + n.count as usize {
+            if count > 0 {
+                let first = child as usize;
+                for slot in first..first + count as usize {
                     let [a, b, c] = self.corners[slot];
                     if let Some((t, u, v)) = ray_triangle(origin, dir, a, b, c) {
                         let id = self.ids[slot];
@@ -446,26 +466,11 @@ impl RayCast for MeshBvh {
                     }
                 }
             } else {
-                let (l, r) = (node + 1, n.index as usize);
-                let tl = slab(&self.nodes[l], origin, inv, best_t);
-                let tr = slab(&self.nodes[r], origin, inv, best_t);
-                match (tl, tr) {
-                    (Some(a), Some(b)) => {
-                        let (near, far, tf) = if a <= b { (l, r, b) } else { (r, l, a) };
-                        stack[sp] = (index(far), tf);
-                        sp += 1;
-                        node = near;
-                        continue;
-                    }
-                    (Some(_), None) => {
-                        node = l;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        node = r;
-                        continue;
-                    }
-                    (None, None) => {}
+                let w = &self.nodes[child as usize];
+                let (enter, mask) = w.slab(&r, best_t);
+                if mask != 0 {
+                    (child, count) = push_sorted(w, mask, enter.to_array(), &mut stack, &mut sp);
+                    continue;
                 }
             }
             // Pop the next node still worth visiting.
@@ -474,9 +479,9 @@ impl RayCast for MeshBvh {
                     return best.map(|(slot, t, u, v)| self.ray_hit(slot, origin, dir, t, u, v));
                 }
                 sp -= 1;
-                let (k, t_entry) = stack[sp];
+                let (c, n, t_entry) = stack[sp];
                 if t_entry <= best_t * SLACK {
-                    node = k as usize;
+                    (child, count) = (c, n);
                     break;
                 }
             }
@@ -549,6 +554,7 @@ impl SphereContact for MeshBvh {
 }
 
 /// Per-triangle data used while building (SIMD-width boxes).
+#[derive(Clone, Copy)]
 struct Item {
     min: Vec3A,
     max: Vec3A,
@@ -562,6 +568,39 @@ impl Item {
     #[inline(always)]
     fn centroid2(&self) -> Vec3A {
         self.min + self.max
+    }
+}
+
+/// The box of a node's items and the box of their (doubled) centroids.
+#[derive(Clone, Copy)]
+struct Bounds {
+    min: Vec3A,
+    max: Vec3A,
+    cmin: Vec3A,
+    cmax: Vec3A,
+}
+
+const EMPTY_BOUNDS: Bounds = Bounds {
+    min: Vec3A::INFINITY,
+    max: Vec3A::NEG_INFINITY,
+    cmin: Vec3A::INFINITY,
+    cmax: Vec3A::NEG_INFINITY,
+};
+
+impl Bounds {
+    #[inline(always)]
+    fn add(&mut self, it: &Item) {
+        self.min = self.min.min(it.min);
+        self.max = self.max.max(it.max);
+        let c = it.centroid2();
+        self.cmin = self.cmin.min(c);
+        self.cmax = self.cmax.max(c);
+    }
+
+    fn of(items: &[Item]) -> Self {
+        let mut b = EMPTY_BOUNDS;
+        items.iter().for_each(|it| b.add(it));
+        b
     }
 }
 
@@ -603,6 +642,14 @@ impl Binning {
         // `as` saturates, and maps NaN to 0.
         ((c - self.c0) * self.scale).as_uvec3().min(glam::UVec3::splat(self.bins - 1))
     }
+
+    /// [`Binning::of`] on one axis (the same arithmetic).
+    #[inline(always)]
+    #[expect(clippy::cast_possible_truncation, reason = "`as` saturates, as in `Binning::of`")]
+    #[expect(clippy::cast_sign_loss, reason = "`as` saturates negatives to 0, as in `Binning::of`")]
+    fn on(&self, c: Vec3A, axis: usize) -> u32 {
+        (((c[axis] - self.c0[axis]) * self.scale[axis]) as u32).min(self.bins - 1)
+    }
 }
 
 /// The most triangles of a hierarchy: its nodes (at most `2n − 1`) and
@@ -621,24 +668,24 @@ fn index(k: usize) -> u32 {
     k as u32
 }
 
+/// Subtrees over at least this many triangles build their two halves on
+/// two threads (with the `rayon` feature).
+#[cfg(feature = "rayon")]
+const PARALLEL: usize = 8192;
+
 /// Build the subtree over `items` (which start at `offset` in leaf order,
-/// and are reordered into it) and return its node index.
+/// and are reordered into it; `bounds` are theirs) and return its node
+/// index. The nodes are appended to `nodes` depth-first, so the result
+/// does not depend on how many threads build it.
 fn build(
     nodes: &mut Vec<Node>,
     items: &mut [Item],
     offset: usize,
     depth: usize,
+    bounds: &Bounds,
     scratch: &mut Vec<Bin>,
 ) -> usize {
-    let (mut min, mut max) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
-    let (mut cmin, mut cmax) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
-    for it in items.iter() {
-        min = min.min(it.min);
-        max = max.max(it.max);
-        let c = it.centroid2();
-        cmin = cmin.min(c);
-        cmax = cmax.max(c);
-    }
+    let Bounds { min, max, cmin, cmax } = *bounds;
     let pad = min.abs().max(max.abs()).max_element() * PAD + f32::MIN_POSITIVE;
     let me = nodes.len();
     let n = items.len();
@@ -656,32 +703,113 @@ fn build(
     let extent = cmax - cmin;
     let scale = Vec3A::select(extent.cmpgt(Vec3A::ZERO), bins as f32 / extent, Vec3A::ZERO);
     let binning = Binning { c0: cmin, scale, bins };
-    let mid = match best_split(items, &binning, extent, half_area(min, max), scratch) {
+    let (mid, lb, rb) = match best_split(items, &binning, extent, half_area(min, max), scratch) {
         Some((axis, k, cost)) if cost < n as f32 || n > MAX_LEAF => {
-            let mut i = 0;
-            for j in 0..n {
-                if binning.of(items[j].centroid2())[axis] < k {
-                    items.swap(i, j);
-                    i += 1;
-                }
-            }
-            i
+            partition(items, |it| binning.on(it.centroid2(), axis) < k)
         }
-        None if n > MAX_LEAF => n / 2, // coincident centroids: any halves
+        None if n > MAX_LEAF => (0, EMPTY_BOUNDS, EMPTY_BOUNDS), // coincident centroids
         _ => return me,
     };
-    let mid = if mid == 0 || mid == n { n / 2 } else { mid };
+    // Coincident centroids, or (through rounding) an empty side: any halves.
+    let (mid, lb, rb) = if mid == 0 || mid == n {
+        let mid = n / 2;
+        (mid, Bounds::of(&items[..mid]), Bounds::of(&items[mid..]))
+    } else {
+        (mid, lb, rb)
+    };
     let (left, right) = items.split_at_mut(mid);
-    build(nodes, left, offset, depth + 1, scratch);
-    let r = build(nodes, right, offset + mid, depth + 1, scratch);
+    let r = build_children(nodes, (left, &lb), (right, &rb), offset, mid, depth + 1, scratch);
     nodes[me].index = index(r);
     nodes[me].count = 0;
     me
 }
 
+/// The two children of a node: the left one appended first, then the right
+/// one, whose index is returned.
+#[cfg(feature = "rayon")]
+fn build_children(
+    nodes: &mut Vec<Node>,
+    (left, lb): (&mut [Item], &Bounds),
+    (right, rb): (&mut [Item], &Bounds),
+    offset: usize,
+    mid: usize,
+    depth: usize,
+    scratch: &mut Vec<Bin>,
+) -> usize {
+    if left.len() + right.len() < PARALLEL {
+        build(nodes, left, offset, depth, lb, scratch);
+        return build(nodes, right, offset + mid, depth, rb, scratch);
+    }
+    // The right subtree into its own array, spliced in after the left one
+    // with its inner nodes' child indices shifted: the same array as the
+    // serial build gives.
+    let mut rn = Vec::with_capacity(right.len() / 2 + 1);
+    rayon::join(
+        || build(nodes, left, offset, depth, lb, scratch),
+        || build(&mut rn, right, offset + mid, depth, rb, &mut Vec::new()),
+    );
+    let base = nodes.len();
+    let shift = index(base);
+    nodes.extend(rn.into_iter().map(|mut n| {
+        if n.count == 0 {
+            n.index += shift;
+        }
+        n
+    }));
+    base
+}
+
+/// The two children of a node: the left one appended first, then the right
+/// one, whose index is returned.
+#[cfg(not(feature = "rayon"))]
+fn build_children(
+    nodes: &mut Vec<Node>,
+    (left, lb): (&mut [Item], &Bounds),
+    (right, rb): (&mut [Item], &Bounds),
+    offset: usize,
+    mid: usize,
+    depth: usize,
+    scratch: &mut Vec<Bin>,
+) -> usize {
+    build(nodes, left, offset, depth, lb, scratch);
+    build(nodes, right, offset + mid, depth, rb, scratch)
+}
+
+/// Reorder `items` so that those where `left` holds come first (in place,
+/// from both ends, each item classified once), and return their number with
+/// the bounds of both sides.
+fn partition(items: &mut [Item], left: impl Fn(&Item) -> bool) -> (usize, Bounds, Bounds) {
+    let (mut lb, mut rb) = (EMPTY_BOUNDS, EMPTY_BOUNDS);
+    let (mut i, mut j) = (0, items.len());
+    while i < j {
+        if left(&items[i]) {
+            lb.add(&items[i]);
+            i += 1;
+        } else {
+            loop {
+                j -= 1;
+                if j == i {
+                    rb.add(&items[i]);
+                    break;
+                }
+                if left(&items[j]) {
+                    items.swap(i, j);
+                    lb.add(&items[i]);
+                    rb.add(&items[j]);
+                    i += 1;
+                    break;
+                }
+                rb.add(&items[j]);
+            }
+        }
+    }
+    (i, lb, rb)
+}
+
 /// The cheapest binned split `(axis, first bin on the right, cost)`, with
 /// the cost in units of one triangle test (a traversal step costs 1); all
-/// three axes are binned in one pass.
+/// three axes are binned in one pass (Wald 2007, "On fast construction of
+/// SAH-based bounding volume hierarchies").
 fn best_split(
     items: &[Item],
     binning: &Binning,
@@ -690,7 +818,8 @@ fn best_split(
     scratch: &mut Vec<Bin>,
 ) -> Option<(usize, u32, f32)> {
     let nb = binning.bins as usize;
-    // One reused buffer of `3 × nb` bins, axis-major.
+    // One reused buffer of `3 × nb` bins, axis-major (small nodes clear
+    // only the few bins they use).
     scratch.clear();
     scratch.resize(3 * nb, EMPTY_BIN);
     let bins = &mut scratch[..];
@@ -731,26 +860,170 @@ fn best_split(
     best
 }
 
-/// The entry parameter of the ray into the node's box within `[0, t_max]`,
-/// or `None` if it misses. NaN slab values (a ray lying in a face plane of
-/// the padded box, which then cannot reach the triangles inside) count as
-/// a miss.
-#[inline(always)]
-fn slab(n: &Node, o: Vec3, inv: Vec3, t_max: f32) -> Option<f32> {
-    let t0 = (n.min - o) * inv;
-    let t1 = (n.max - o) * inv;
-    let lo = t0.min(t1);
-    let hi = t0.max(t1);
-    let enter = lo.x.max(lo.y).max(lo.z).max(0.0);
-    let exit = hi.x.min(hi.y).min(hi.z).min(t_max) * SLACK;
-    (enter <= exit).then_some(enter)
+/// One node of the 4-wide tree: the padded boxes of up to four children,
+/// lane by lane (`bounds[axis]` the lower and `bounds[3 + axis]` the upper
+/// bound on that axis). Lane `i` is a leaf of triangles
+/// `child[i] .. child[i] + count[i]` in leaf order when `count[i] > 0`,
+/// else the 4-wide node `child[i]`; unused lanes have the empty box
+/// (`+∞` below, `−∞` above), which no query enters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+struct Wide {
+    bounds: [[f32; 4]; 6],
+    child: [u32; 4],
+    count: [u32; 4],
 }
 
-/// Squared distance from `p` to the node's box (0 inside).
+const EMPTY_WIDE: Wide = Wide {
+    bounds: [
+        [f32::INFINITY; 4],
+        [f32::INFINITY; 4],
+        [f32::INFINITY; 4],
+        [f32::NEG_INFINITY; 4],
+        [f32::NEG_INFINITY; 4],
+        [f32::NEG_INFINITY; 4],
+    ],
+    child: [0; 4],
+    count: [0; 4],
+};
+
+impl Wide {
+    #[inline(always)]
+    fn lane(&self, k: usize) -> (u32, u32) {
+        (self.child[k], self.count[k])
+    }
+
+    /// Squared distances from `p` (splat per axis) to the four boxes (0
+    /// inside), and the mask of the used lanes.
+    #[inline(always)]
+    fn d2(&self, p: &[f32x4; 3]) -> (f32x4, f32x4) {
+        let b = &self.bounds;
+        let lo = [f32x4::new(b[0]), f32x4::new(b[1]), f32x4::new(b[2])];
+        let hi = [f32x4::new(b[3]), f32x4::new(b[4]), f32x4::new(b[5])];
+        let zero = f32x4::ZERO;
+        let dx = (lo[0] - p[0]).fast_max(p[0] - hi[0]).fast_max(zero);
+        let dy = (lo[1] - p[1]).fast_max(p[1] - hi[1]).fast_max(zero);
+        let dz = (lo[2] - p[2]).fast_max(p[2] - hi[2]).fast_max(zero);
+        (dx * dx + dy * dy + dz * dz, lo[0].simd_le(hi[0]))
+    }
+
+    /// The four slab tests of a ray: the entry parameters, and the mask of
+    /// the boxes entered within `[0, t_max]` (with [`SLACK`]). `near[axis]`
+    /// indexes the bound a ray meets first on that axis, `far[axis]` the
+    /// other. A NaN slab value (a ray lying in a face plane of a padded box,
+    /// which then cannot reach the triangles inside) may count either way.
+    #[inline(always)]
+    fn slab(&self, r: &WideRay, t_max: f32) -> (f32x4, u32) {
+        let b = &self.bounds;
+        let t = |k: usize, axis: usize| (f32x4::new(b[k]) - r.o[axis]) * r.inv[axis];
+        let enter = t(r.near[0], 0)
+            .fast_max(t(r.near[1], 1))
+            .fast_max(t(r.near[2], 2).fast_max(f32x4::ZERO));
+        let exit = t(r.far[0], 0)
+            .fast_min(t(r.far[1], 1))
+            .fast_min(t(r.far[2], 2).fast_min(f32x4::splat(t_max)))
+            * f32x4::splat(SLACK);
+        (enter, enter.simd_le(exit).to_bitmask())
+    }
+}
+
+/// A ray's splat origin and inverse direction, and the bound it meets
+/// first on each axis (the lower one where the direction is positive).
+struct WideRay {
+    o: [f32x4; 3],
+    inv: [f32x4; 3],
+    near: [usize; 3],
+    far: [usize; 3],
+}
+
+/// Stack entries of the 4-wide traversals: `(child, count, key)` as in a
+/// [`Wide`] lane, with the entry parameter or squared distance it was
+/// pushed with.
+type Entry = (u32, u32, f32);
+
+/// Push the lanes of `mask` but the one with the least `key` onto the
+/// stack, the greatest first (ties: the lower lane is visited first), and
+/// return the least one.
 #[inline(always)]
-fn box_d2(n: &Node, p: Vec3) -> f32 {
-    let d = (n.min - p).max(p - n.max).max(Vec3::ZERO);
-    d.length_squared()
+fn push_sorted(
+    w: &Wide,
+    mask: u32,
+    key: [f32; 4],
+    stack: &mut [Entry; WIDE_STACK],
+    sp: &mut usize,
+) -> (u32, u32) {
+    let mut lanes = [0usize; 4];
+    let mut n = 0;
+    for (k, lane) in (0..4).filter(|k| (mask >> k) & 1 != 0).enumerate() {
+        // Insertion sort, descending by key.
+        let mut i = k;
+        while i > 0 && key[lanes[i - 1]] < key[lane] {
+            lanes[i] = lanes[i - 1];
+            i -= 1;
+        }
+        lanes[i] = lane;
+        n = k + 1;
+    }
+    for &lane in &lanes[..n - 1] {
+        let (c, m) = w.lane(lane);
+        stack[*sp] = (c, m, key[lane]);
+        *sp += 1;
+    }
+    w.lane(lanes[n - 1])
+}
+
+/// Stack size of the 4-wide traversals: a node pushes at most three lanes,
+/// and the 4-wide tree is no deeper than the binary one.
+const WIDE_STACK: usize = 3 * (MAX_DEPTH + 1) + 1;
+
+/// Collapse the binary tree into the 4-wide one, depth-first: each 4-wide
+/// node takes a binary node's children and opens the inner child of
+/// largest surface area until it has four (the collapse of Wald, Benthin
+/// and Boulos 2008, "Getting rid of packets: efficient SIMD single-ray
+/// traversal using multi-branching BVHs").
+fn widen(bin: &[Node]) -> Vec<Wide> {
+    let mut out = Vec::with_capacity(bin.len() / 3 + 1);
+    if !bin.is_empty() {
+        widen_node(bin, 0, &mut out);
+    }
+    out
+}
+
+fn widen_node(bin: &[Node], b: usize, out: &mut Vec<Wide>) -> usize {
+    let area = |n: &Node| half_area(Vec3A::from(n.min), Vec3A::from(n.max));
+    let mut kids = [b, 0, 0, 0];
+    let mut k = 1;
+    if bin[b].count == 0 {
+        kids[..2].copy_from_slice(&[b + 1, bin[b].index as usize]);
+        k = 2;
+        while k < 4 {
+            let mut open: Option<(usize, f32)> = None;
+            for (i, &c) in kids[..k].iter().enumerate() {
+                if bin[c].count == 0 && open.is_none_or(|o| area(&bin[c]) > o.1) {
+                    open = Some((i, area(&bin[c])));
+                }
+            }
+            let Some((i, _)) = open else { break };
+            let c = kids[i];
+            kids[i] = c + 1;
+            kids[k] = bin[c].index as usize;
+            k += 1;
+        }
+    }
+    let me = out.len();
+    out.push(EMPTY_WIDE);
+    let mut w = EMPTY_WIDE;
+    for (lane, &c) in kids[..k].iter().enumerate() {
+        let n = bin[c];
+        for axis in 0..3 {
+            w.bounds[axis][lane] = n.min[axis];
+            w.bounds[3 + axis][lane] = n.max[axis];
+        }
+        (w.child[lane], w.count[lane]) =
+            if n.count > 0 { (n.index, n.count) } else { (index(widen_node(bin, c, out)), 0) };
+    }
+    out[me] = w;
+    me
 }
 
 /// Möller–Trumbore: `(t, u, v)` of the ray's crossing of the triangle's
