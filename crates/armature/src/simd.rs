@@ -184,6 +184,10 @@ impl Madd for Plain {
 /// One fused multiply–add, rounded once (only inside code compiled with
 /// FMA: elsewhere `mul_add` is a slow library call).
 #[derive(Debug, Clone, Copy)]
+#[cfg_attr(
+    not(target_arch = "x86_64"),
+    expect(dead_code, reason = "only the x86-64 AVX2 + FMA path and the tests use it")
+)]
 pub(crate) struct Fused;
 
 impl Madd for Fused {
@@ -238,6 +242,8 @@ pub(crate) fn dispatch_at<K: Kernel>(level: SimdLevel, kernel: K) -> K::Output {
             return v3.vectorize(Avx2(kernel));
         }
     }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = level;
     kernel.run::<Plain>()
 }
 
