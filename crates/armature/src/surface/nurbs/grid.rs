@@ -3,7 +3,7 @@
 
 use super::NurbsSurface;
 use crate::curve::{basis_funs_d1, with_width};
-use crate::simd::{self, Kernel, Madd, SimdLevel};
+use crate::simd::{self, Kernel, Madd};
 use crate::surface::Surface;
 use glam::{DVec3, DVec4};
 
@@ -121,7 +121,7 @@ impl NurbsSurface {
         let grid = GridBasis::new(self, vs);
         // The calling thread's level for every task, so that the result is
         // that of the serial path.
-        let level: SimdLevel = simd::level();
+        let level: simd::SimdLevel = simd::level();
         let run = |us: &[f64], points: &mut [DVec3], normals: Option<&mut [DVec3]>| {
             simd::dispatch_at(level, Rows { s: self, us, vs, grid: &grid, points, normals });
         };
