@@ -36,7 +36,7 @@
 //! function compiled with them; the `unsafe` is in that one audited crate,
 //! not here. The kernels are `#[inline(always)]` so that they are compiled
 //! into that function, with `f64::mul_add` (a single `vfmadd` there)
-//! through [`Fused`] and `a * b + c` through [`Plain`].
+//! in the fused kernels and `a * b + c` in the plain ones.
 //!
 //! # Choosing the path
 //!
