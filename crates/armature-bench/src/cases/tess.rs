@@ -136,7 +136,7 @@ fn uniform(fx: &Fixture, n: usize, deviation: DeviationMeasure) -> Result<Case, 
     let tol = TESS_TOL.max(f64::from(f32::EPSILON) * 4.0);
     if max_abs > tol * scale {
         return Err(BenchError::Disagree {
-            case: format!("tess/uniform {n}x{n}"),
+            case: format!("tess/uniform {n}x{n}{suffix}"),
             what: "grid points",
             max_abs,
             scale,
@@ -144,27 +144,36 @@ fn uniform(fx: &Fixture, n: usize, deviation: DeviationMeasure) -> Result<Case, 
             tol,
         });
     }
-    let list = mesh.indices.len();
-    let restart = stripify_grid(&t.vertex_map, n, n, StripForm::Restart).len();
-    let degenerate = stripify_grid(&t.vertex_map, n, n, StripForm::Degenerate).len();
-    let meshopt = meshopt::stripify(&mesh.indices, mesh.positions.len(), u32::MAX)
-        .map_err(|e| setup(format!("meshopt: {e:?}")))?
-        .len();
-    let meshopt_deg = meshopt::stripify(&mesh.indices, mesh.positions.len(), 0)
-        .map_err(|e| setup(format!("meshopt: {e:?}")))?
-        .len();
+    // The strip counts are the same for every deviation setting: they are
+    // reported once, with the case that measures every cell.
+    let index_counts = if deviation == DeviationMeasure::AllCells {
+        let list = mesh.indices.len();
+        let restart = stripify_grid(&t.vertex_map, n, n, StripForm::Restart).len();
+        let degenerate = stripify_grid(&t.vertex_map, n, n, StripForm::Degenerate).len();
+        let meshopt = meshopt::stripify(&mesh.indices, mesh.positions.len(), u32::MAX)
+            .map_err(|e| setup(format!("meshopt: {e:?}")))?
+            .len();
+        let meshopt_deg = meshopt::stripify(&mesh.indices, mesh.positions.len(), 0)
+            .map_err(|e| setup(format!("meshopt: {e:?}")))?
+            .len();
+        format!(
+            " Index counts: list {list} (6 per cell), our restart strip {restart} ({:.3} of the \
+             list), our degenerate strip {degenerate} ({:.3}), meshopt::stripify of our list \
+             {meshopt} with restart ({:.3}), {meshopt_deg} without ({:.3})",
+            restart as f64 / list as f64,
+            degenerate as f64 / list as f64,
+            meshopt as f64 / list as f64,
+            meshopt_deg as f64 / list as f64,
+        )
+    } else {
+        String::new()
+    };
     let note = format!(
         "tessellate(uniform({m}, {m})) into a reused Mesh, chord deviation measured on {measured} \
          cell rows{suffix} ({mc} of {cells} cells, max {dev:.3e}) vs regular_tessellate({m}, {m}); \
-         per vertex. Index counts: list {list} (6 per cell), our restart strip {restart} \
-         ({:.3} of the list), our degenerate strip {degenerate} ({:.3}), meshopt::stripify \
-         of our list {meshopt} with restart ({:.3}), {meshopt_deg} without ({:.3})",
-        restart as f64 / list as f64,
-        degenerate as f64 / list as f64,
-        meshopt as f64 / list as f64,
-        meshopt_deg as f64 / list as f64,
+         per vertex.{index_counts}",
         mc = t.measured_cells,
-        cells = t.cells,
+        cells = t.cells(),
         dev = t.max_deviation,
         m = n - 1,
     );

@@ -9,14 +9,14 @@ use crate::error::ParameterError;
 
 /// Up to this many interior knots, [`KnotVector::find_span`] counts them
 /// (branch-free, vectorised); above it, it looks the parameter up in a
-/// [`SpanTable`].
-const LINEAR_SPAN_SEARCH: usize = 16;
+/// [`SpanBuckets`].
+pub(crate) const LINEAR_SPAN_SEARCH: usize = 16;
 
 /// Above this many knots in one table bucket, the bucket is bisected
 /// instead of counted.
 const BUCKET_LINEAR: usize = 16;
 
-/// The most buckets of a [`SpanTable`] (4 bytes each).
+/// The most buckets of a [`SpanBuckets`] (4 bytes each).
 const MAX_BUCKETS: usize = 1 << 16;
 
 /// A lookup table for the span search of long knot vectors: the domain cut
@@ -32,7 +32,7 @@ const MAX_BUCKETS: usize = 1 << 16;
 /// vectors (spans varying 20 : 1 included); a bucket that a cluster of knots
 /// fills is bisected, so no knot count falls off a cliff.
 #[derive(Debug, Clone, PartialEq)]
-struct SpanTable {
+struct SpanBuckets {
     /// The domain start `a`.
     lo: f64,
     /// `B / (b − a)`.
@@ -42,7 +42,7 @@ struct SpanTable {
     start: Box<[u32]>,
 }
 
-impl SpanTable {
+impl SpanBuckets {
     /// The table for the interior knots `interior` of a domain `[a, b]`.
     fn new(interior: &[f64], a: f64, b: f64) -> Self {
         let buckets = (2 * interior.len()).clamp(1, MAX_BUCKETS);
@@ -117,7 +117,7 @@ pub struct KnotVector {
     last_span: usize,
     /// The span lookup of long vectors (derived from `knots`).
     #[cfg_attr(feature = "serde", serde(skip))]
-    table: Option<SpanTable>,
+    buckets: Option<SpanBuckets>,
 }
 
 impl KnotVector {
@@ -350,8 +350,8 @@ impl KnotVector {
         let u = if u.is_nan() { self.knots[p] } else { u };
         // Count interior knots u_{p+1} ..= u_n that are <= u.
         let interior = &self.knots[p + 1..=n];
-        match &self.table {
-            Some(table) => p + table.count_le(interior, u),
+        match &self.buckets {
+            Some(buckets) => p + buckets.count_le(interior, u),
             // Short vectors: a branch-free count, which vectorises and has no
             // chain of dependent loads (the knots are sorted, so the count is
             // the partition point).
@@ -451,9 +451,9 @@ impl KnotVector {
         let p = degree;
         let n = knots.len() - p - 2;
         let interior = &knots[p + 1..=n];
-        let table = (interior.len() > LINEAR_SPAN_SEARCH)
-            .then(|| SpanTable::new(interior, knots[p], knots[n + 1]));
-        Self { degree, knots, last_span, table }
+        let buckets = (interior.len() > LINEAR_SPAN_SEARCH)
+            .then(|| SpanBuckets::new(interior, knots[p], knots[n + 1]));
+        Self { degree, knots, last_span, buckets }
     }
 }
 
@@ -573,9 +573,9 @@ mod tests {
     #[test]
     fn long_vectors_use_the_table() {
         let kv = KnotVector::clamped_uniform(3, 300).unwrap();
-        assert!(kv.table.is_some());
+        assert!(kv.buckets.is_some());
         let short = KnotVector::clamped_uniform(3, 10).unwrap();
-        assert!(short.table.is_none());
+        assert!(short.buckets.is_none());
         // A cluster of 200 knots inside one bucket is bisected.
         let mut knots = vec![0.0; 4];
         knots.extend((1..=40).map(|i| f64::from(i) / 41.0));

@@ -39,6 +39,7 @@ pub use basis::{
 pub use bezier::BezierCurve;
 pub use catmull_rom::{CatmullRom, Ends, Parameterization};
 pub use conic::{arc, circle, ellipse, elliptical_arc};
+pub(crate) use knots::LINEAR_SPAN_SEARCH;
 pub use knots::{DistinctKnots, KnotVector};
 pub use nearest::ClosestPoint;
 pub use nurbs::{CurveWorkspace, NurbsCurve, NurbsCurve2, NurbsCurve3};

@@ -249,10 +249,9 @@ pub struct Tessellation {
     /// was measured ([`DeviationMeasure::Skip`]), so that no comparison with
     /// a tolerance passes.
     pub max_deviation: f64,
-    /// The cells whose deviation `max_deviation` covers.
+    /// The cells whose deviation `max_deviation` covers (of
+    /// [`cells`](Self::cells)).
     pub measured_cells: u64,
-    /// The cells of the final grid, `(us.len() − 1)·(vs.len() − 1)`.
-    pub cells: u64,
     /// The chord-height tolerance asked for (`None`: uniform mode).
     pub tolerance: Option<f64>,
     /// Whether adaptive mode met its chord-height and angle tolerances within
@@ -263,6 +262,14 @@ pub struct Tessellation {
     /// The surface evaluations spent (grid points, deviation samples and
     /// crease normals, over all refinement rounds).
     pub evaluations: u64,
+}
+
+impl Tessellation {
+    /// The cells of the final grid, `(us.len() − 1)·(vs.len() − 1)`.
+    #[must_use]
+    pub fn cells(&self) -> u64 {
+        (self.us.len().saturating_sub(1) * self.vs.len().saturating_sub(1)) as u64
+    }
 }
 
 /// Tessellate `surface` into `mesh` (cleared first; its allocations are kept).
@@ -497,8 +504,7 @@ fn tessellate_with<S: Surface + ?Sized>(
     // The starting grid's samples bound the surface: a surface beyond f32 or
     // a tolerance below f32 resolution is refused before any refinement.
     eval_grid(passes, &us, &vs, &mut grid, &mut normals, &mut spent)?;
-    let cells = ((us.len() - 1) * (vs.len() - 1)) as u64;
-    let mut measured_cells = cells;
+    let mut measured_cells = ((us.len() - 1) * (vs.len() - 1)) as u64;
     let (max_deviation, converged) = match options.tolerance {
         None => {
             let stride = match options.deviation {
@@ -559,7 +565,6 @@ fn tessellate_with<S: Surface + ?Sized>(
         vertex_map,
         max_deviation,
         measured_cells,
-        cells,
         tolerance: options.tolerance,
         converged,
         evaluations: spent,
@@ -1457,7 +1462,7 @@ mod tests {
         let base = TessellationOptions::uniform(37, 23);
         let mut full_mesh = Mesh::new();
         let full = tessellate(&ring, &base, &mut full_mesh).unwrap();
-        assert_eq!((full.cells, full.measured_cells), (37 * 23, 37 * 23));
+        assert_eq!((full.cells(), full.measured_cells), (37 * 23, 37 * 23));
         // Every row of a sample of stride 1 is every cell.
         let mut m = Mesh::new();
         let one = tessellate(&ring, &base.with_deviation(DeviationMeasure::EveryNthRow(1)), &mut m)

@@ -726,8 +726,8 @@ fn build(
 }
 
 /// The two children of a node: the left one appended first, then the right
-/// one, whose index is returned.
-#[cfg(feature = "rayon")]
+/// one, whose index is returned. With the `rayon` feature, large nodes build
+/// their two subtrees at once.
 fn build_children(
     nodes: &mut Vec<Node>,
     (left, lb): (&mut [Item], &Bounds),
@@ -737,41 +737,26 @@ fn build_children(
     depth: usize,
     scratch: &mut Vec<Bin>,
 ) -> usize {
-    if left.len() + right.len() < PARALLEL {
-        build(nodes, left, offset, depth, lb, scratch);
-        return build(nodes, right, offset + mid, depth, rb, scratch);
+    #[cfg(feature = "rayon")]
+    if left.len() + right.len() >= PARALLEL {
+        // The right subtree into its own array, spliced in after the left
+        // one with its inner nodes' child indices shifted: the same array as
+        // the serial build gives.
+        let mut rn = Vec::with_capacity(right.len() / 2 + 1);
+        rayon::join(
+            || build(nodes, left, offset, depth, lb, scratch),
+            || build(&mut rn, right, offset + mid, depth, rb, &mut Vec::new()),
+        );
+        let base = nodes.len();
+        let shift = index(base);
+        nodes.extend(rn.into_iter().map(|mut n| {
+            if n.count == 0 {
+                n.index += shift;
+            }
+            n
+        }));
+        return base;
     }
-    // The right subtree into its own array, spliced in after the left one
-    // with its inner nodes' child indices shifted: the same array as the
-    // serial build gives.
-    let mut rn = Vec::with_capacity(right.len() / 2 + 1);
-    rayon::join(
-        || build(nodes, left, offset, depth, lb, scratch),
-        || build(&mut rn, right, offset + mid, depth, rb, &mut Vec::new()),
-    );
-    let base = nodes.len();
-    let shift = index(base);
-    nodes.extend(rn.into_iter().map(|mut n| {
-        if n.count == 0 {
-            n.index += shift;
-        }
-        n
-    }));
-    base
-}
-
-/// The two children of a node: the left one appended first, then the right
-/// one, whose index is returned.
-#[cfg(not(feature = "rayon"))]
-fn build_children(
-    nodes: &mut Vec<Node>,
-    (left, lb): (&mut [Item], &Bounds),
-    (right, rb): (&mut [Item], &Bounds),
-    offset: usize,
-    mid: usize,
-    depth: usize,
-    scratch: &mut Vec<Bin>,
-) -> usize {
     build(nodes, left, offset, depth, lb, scratch);
     build(nodes, right, offset + mid, depth, rb, scratch)
 }

@@ -1,21 +1,19 @@
 //! Per-span reciprocal knot differences for the fixed-degree evaluation
 //! paths of [`NurbsSurface`](super::NurbsSurface), and the inline span search.
 
-use crate::curve::KnotVector;
+use crate::curve::{KnotVector, LINEAR_SPAN_SEARCH};
 
-/// Interior knots up to which [`span_of`] counts inline.
-const INLINE_SPAN_SEARCH: usize = 16;
-
-/// [`KnotVector::find_span`] of a clamped (not NaN) `u`, inline: for short
-/// knot vectors the same branch-free count of interior knots `<= u`, which
-/// spares the fixed-size paths a call (and the spills around it); longer
-/// ones, and the domain end, go to `find_span`.
+/// [`KnotVector::find_span`] of a clamped (not NaN) `u`, inline: for the
+/// short knot vectors that `find_span` counts, the same branch-free count
+/// of interior knots `<= u`, which spares the fixed-size paths a call (and
+/// the spills around it); longer ones (`find_span`'s bucket lookup), and
+/// the domain end, go to `find_span`.
 #[inline(always)]
 pub(super) fn span_of(kv: &KnotVector, u: f64) -> usize {
     let (k, p) = (kv.knots(), kv.degree());
     let n = k.len() - p - 2;
     let interior = &k[p + 1..=n];
-    if interior.len() > INLINE_SPAN_SEARCH || !(u < k[n + 1]) {
+    if interior.len() > LINEAR_SPAN_SEARCH || !(u < k[n + 1]) {
         return kv.find_span(u);
     }
     p + interior.iter().map(|&x| usize::from(x <= u)).sum::<usize>()
