@@ -39,6 +39,8 @@ use crate::surface::Surface;
 use crate::validate;
 use glam::{DVec3, Vec2};
 
+mod uniform;
+
 /// What the tessellator does; build with [`TessellationOptions::uniform`] or
 /// [`TessellationOptions::adaptive`] and the `with_*` methods.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -303,6 +305,7 @@ pub fn tessellate<S: Surface + ?Sized>(
         grid: &|us, vs, p, n| surface.sample_grid(us, vs, p, n),
         measure: &|us, vs, g, k| measure(surface, us, vs, g, k),
         marks: &|us, vs, g, n, m| refine_marks(surface, us, vs, g, n, m),
+        uniform: &|lines, k, weld, list, mesh| uniform::uniform(surface, lines, k, weld, list, mesh),
         par: false,
     };
     tessellate_with(surface, options, mesh, &passes)
@@ -326,6 +329,9 @@ pub fn par_tessellate<S: Surface + Sync + ?Sized>(
         grid: &|us, vs, p, n| par_sample_grid(surface, us, vs, p, n),
         measure: &|us, vs, g, k| par_measure(surface, us, vs, g, k),
         marks: &|us, vs, g, n, m| par_refine_marks(surface, us, vs, g, n, m),
+        uniform: &|lines, k, weld, list, mesh| {
+            uniform::par_uniform(surface, lines, k, weld, list, mesh)
+        },
         par: true,
     };
     tessellate_with(surface, options, mesh, &passes)
@@ -498,20 +504,30 @@ fn tessellate_with<S: Surface + ?Sized>(
     options.validate()?;
     let budget = Budget::of(options);
     let (mut us, mut vs) = start_lines(surface, options, &budget)?;
+    let stride = match options.deviation {
+        DeviationMeasure::AllCells => 1,
+        DeviationMeasure::EveryNthRow(k) => k,
+        DeviationMeasure::Skip => 0,
+    };
+    let mut spent = 0u64;
+    if options.tolerance.is_none() && uniform::applies(options.weld, surface.closure()) {
+        let list = !matches!(options.topology, Topology::TriangleStrip(_));
+        let scan = (passes.uniform)((&us, &vs), stride, options.weld, list, mesh)?;
+        spent += scan.evaluations;
+        if !scan.collapsed {
+            return Ok(plain_uniform(us, vs, stride, scan, options, mesh));
+        }
+        // A row or column collapses: the general path welds it (and samples
+        // the grid again, which `spent` counts).
+    }
     let mut grid = Vec::new();
     let mut normals = Vec::new();
-    let mut spent = 0u64;
     // The starting grid's samples bound the surface: a surface beyond f32 or
     // a tolerance below f32 resolution is refused before any refinement.
     eval_grid(passes, &us, &vs, &mut grid, &mut normals, &mut spent)?;
     let mut measured_cells = ((us.len() - 1) * (vs.len() - 1)) as u64;
     let (max_deviation, converged) = match options.tolerance {
         None => {
-            let stride = match options.deviation {
-                DeviationMeasure::AllCells => 1,
-                DeviationMeasure::EveryNthRow(k) => k,
-                DeviationMeasure::Skip => 0,
-            };
             if stride == 0 {
                 measured_cells = 0;
                 (f64::NAN, true)
@@ -569,6 +585,43 @@ fn tessellate_with<S: Surface + ?Sized>(
         converged,
         evaluations: spent,
     })
+}
+
+/// The [`Tessellation`] of a uniform grid whose nodes are its vertices,
+/// after [`uniform::uniform`] wrote the vertex arrays (and a triangle
+/// list's indices) into `mesh`: the strips or fans of other topologies.
+fn plain_uniform(
+    us: Vec<f64>,
+    vs: Vec<f64>,
+    stride: usize,
+    scan: uniform::Scan,
+    options: &TessellationOptions,
+    mesh: &mut Mesh,
+) -> Tessellation {
+    let (nu, nv) = (us.len(), vs.len());
+    #[expect(clippy::cast_possible_truncation, reason = "nu · nv ≤ u32::MAX, checked by `uniform`")]
+    let vertex_map: Vec<u32> = (0..(nu * nv) as u32).collect();
+    match options.topology {
+        Topology::TriangleStrip(form) => {
+            mesh.indices = stripify_grid(&vertex_map, nu, nv, form);
+            mesh.topology = Topology::TriangleStrip(form);
+        }
+        Topology::TriangleFan => *mesh = mesh.to_triangle_fans(),
+        Topology::TriangleList => {}
+    }
+    let measured_cells = measured_bands(nu - 1, nv, stride.max(1))
+        .map(|(a0, a1)| ((a1 - a0) * (nv - 1)) as u64)
+        .sum();
+    Tessellation {
+        us,
+        vs,
+        vertex_map,
+        max_deviation: if stride == 0 { f64::NAN } else { scan.deviation },
+        measured_cells: if stride == 0 { 0 } else { measured_cells },
+        tolerance: None,
+        converged: true,
+        evaluations: scan.evaluations,
+    }
 }
 
 /// Points and normals of the grid, row-major by u; every point finite and
@@ -1000,11 +1053,17 @@ type MeasurePass<'a> = dyn Fn(&[f64], &[f64], &[DVec3], usize) -> (f64, u64) + '
 /// The refinement marks of a sampled grid (as [`refine_marks`]).
 type MarksPass<'a> = dyn Fn(&[f64], &[f64], &[DVec3], &[DVec3], &mut Marks) -> (f64, u64) + 'a;
 
+/// The fused uniform pass (as [`uniform::uniform`]): the lines, the
+/// deviation stride, whether to weld, whether to index a triangle list.
+type UniformPass<'a> =
+    dyn Fn((&[f64], &[f64]), usize, bool, bool, &mut Mesh) -> Result<uniform::Scan, MeshError> + 'a;
+
 /// The grid passes of a tessellation: serial, or across rayon's pool.
 struct Passes<'a> {
     grid: &'a GridPass<'a>,
     measure: &'a MeasurePass<'a>,
     marks: &'a MarksPass<'a>,
+    uniform: &'a UniformPass<'a>,
     /// Whether the mesh arrays of an unwelded grid are written across rayon's pool.
     par: bool,
 }
@@ -1453,6 +1512,124 @@ mod tests {
             assert!(t.converged, "{name} did not converge");
             assert!(t.max_deviation <= tol, "{name}: deviation {} > {tol}", t.max_deviation);
             m.validate().unwrap();
+        }
+    }
+
+    /// The surface it wraps, claiming both directions closed: with welding
+    /// on, a uniform tessellation then takes the general path, and on an
+    /// open surface (whose seams do not meet) welds no more than the fused
+    /// pass would.
+    struct ClaimsClosed<'a>(&'a dyn Surface);
+
+    impl Surface for ClaimsClosed<'_> {
+        crate::surface::forward_surface!(self => self.0; domain partials point second_partials
+            sample_grid sample_points_grid parameter_breaks_into normal);
+        fn closure(&self) -> crate::surface::Closure {
+            crate::surface::Closure { u: true, v: true }
+        }
+    }
+
+    /// The surface it wraps, with its grid samples at `u > 0.5` replaced by
+    /// `bad` (NaN, or beyond `f32`).
+    struct Spoilt<'a>(&'a dyn Surface, DVec3);
+
+    impl Surface for Spoilt<'_> {
+        crate::surface::forward_surface!(self => self.0; domain partials point second_partials
+            closure sample_points_grid parameter_breaks_into normal);
+        fn sample_grid(&self, us: &[f64], vs: &[f64], p: &mut Vec<DVec3>, n: &mut Vec<DVec3>) {
+            self.0.sample_grid(us, vs, p, n);
+            for (a, &u) in us.iter().enumerate() {
+                if u > 0.5 {
+                    p[a * vs.len()..(a + 1) * vs.len()].fill(self.1);
+                }
+            }
+        }
+    }
+
+    fn open_nurbs(pole: bool) -> NurbsSurface {
+        let cps: Vec<Vec<DVec3>> = (0..6)
+            .map(|i| {
+                (0..5)
+                    .map(|j| {
+                        let j = if pole && i == 0 { 0 } else { j };
+                        DVec3::new(i as f64, ((i * j) % 3) as f64 * 0.5, j as f64)
+                    })
+                    .collect()
+            })
+            .collect();
+        NurbsSurface::new(
+            3,
+            2,
+            vec![0., 0., 0., 0., 0.3, 0.6, 1., 1., 1., 1.],
+            vec![0., 0., 0., 0.5, 0.5, 1., 1., 1.],
+            cps,
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_fused_uniform_pass_is_the_general_path() {
+        let field = crate::surface::HeightField::mountains(
+            &crate::surface::MountainOptions::new(7, 5, 100.0),
+        )
+        .unwrap();
+        let tile = crate::surface::TileGrid::new([0.0, 0.0], [500.0, 500.0])
+            .unwrap()
+            .tile(&field, 0, 0)
+            .unwrap();
+        let (nurbs, pole) = (open_nurbs(false), open_nurbs(true));
+        let surfaces: [&dyn Surface; 3] = [&nurbs, &pole, &tile];
+        let list = TessellationOptions::uniform(70, 45);
+        let options = [
+            list,
+            TessellationOptions::uniform(3, 200),
+            TessellationOptions::uniform(33, 9).with_deviation(DeviationMeasure::EveryNthRow(4)),
+            TessellationOptions::uniform(40, 40).with_deviation(DeviationMeasure::Skip),
+            list.with_topology(Topology::TriangleStrip(StripForm::Restart)),
+            list.with_topology(Topology::TriangleFan),
+        ];
+        for (k, s) in surfaces.into_iter().enumerate() {
+            for o in &options {
+                let (mut m0, mut m1) = (Mesh::new(), Mesh::new());
+                let t0 = tessellate(s, o, &mut m0).unwrap();
+                let t1 = tessellate(&ClaimsClosed(s), o, &mut m1).unwrap();
+                assert_eq!(m0, m1, "surface {k}, {o:?}");
+                assert_eq!((&t0.us, &t0.vs, &t0.vertex_map), (&t1.us, &t1.vs, &t1.vertex_map));
+                assert_eq!(t0.max_deviation.to_bits(), t1.max_deviation.to_bits());
+                assert_eq!(t0.measured_cells, t1.measured_cells);
+                let (nu, nv) = (t0.us.len(), t0.vs.len());
+                let overlap = (nu.div_ceil(band_rows(nv)) - 1) * nv;
+                if k == 1 {
+                    // The pole makes the fused pass give way to the general
+                    // path, which samples the grid (and the deviation) again.
+                    assert_eq!(m0.positions.len(), (nu - 1) * nv + 1);
+                    assert_eq!(t0.evaluations, 2 * t1.evaluations + overlap as u64, "{o:?}");
+                } else {
+                    assert_eq!(m0.positions.len(), nu * nv);
+                    assert_eq!(t0.evaluations, t1.evaluations + overlap as u64, "{o:?}");
+                }
+                m0.validate().unwrap();
+            }
+        }
+        // Without welding the pole keeps every node.
+        let mut m = Mesh::new();
+        let t = tessellate(&pole, &list.with_weld(false), &mut m).unwrap();
+        assert_eq!(m.positions.len(), t.us.len() * t.vs.len());
+        // Bad samples are reported at the first bad node, as by the general path.
+        for bad in [DVec3::new(0.0, f64::NAN, 0.0), DVec3::new(1e39, 0.0, 0.0)] {
+            let spoilt = Spoilt(&nurbs, bad);
+            let e0 = tessellate(&spoilt, &list, &mut m).unwrap_err();
+            let e1 = tessellate(&ClaimsClosed(&spoilt), &list, &mut m).unwrap_err();
+            assert_eq!(e0, e1);
+            let u = (0..=70).map(|a| a as f64 / 70.0).find(|&u| u > 0.5).unwrap();
+            match e0 {
+                MeshError::SurfaceNotFinite { u: eu, v } | MeshError::OutsideF32 { u: eu, v, .. } => {
+                    assert_eq!((eu, v), (u, 0.0), "{e0:?}");
+                    assert_eq!(bad.is_finite(), matches!(e0, MeshError::OutsideF32 { .. }));
+                }
+                e => panic!("{e:?}"),
+            }
         }
     }
 

@@ -1,0 +1,454 @@
+//! The uniform grid in one pass: evaluation, checks, deviation and mesh
+//! arrays block by block.
+//!
+//! A uniform tessellation whose vertices are its grid nodes (no seam to
+//! weld; see [`applies`]) never holds the `f64` grid: blocks of
+//! [`band_rows`] node rows are sampled through [`Surface::sample_grid`] into
+//! a buffer that stays in cache, and while it is there the same block is
+//! checked (finite, within `f32`), measured (the deviation bands of
+//! [`measure`](super::measure), with the same bands and so the same
+//! samples), converted into the mesh's `f32` positions, normals and texture
+//! coordinates, and indexed. The mesh equals that of the general path bit
+//! for bit: a grid sample depends on its `(u, v)` only, not on the rows
+//! sampled with it.
+//!
+//! Each block samples one node row more than it owns (the first row of the
+//! next block), so that its last cell row can be measured without waiting
+//! for the next block: `1/32` more grid evaluations on long rows, counted in
+//! [`Tessellation::evaluations`](super::Tessellation::evaluations).
+
+use super::{band, band_rows, tex, BandBuffers, MeasureLines};
+use crate::error::MeshError;
+use crate::mesh::{Mesh, Topology};
+use crate::surface::{Closure, Surface};
+use glam::{DVec3, Vec2, Vec3};
+
+/// Whether the fused pass applies: every grid node is its own vertex
+/// unless a row or column collapses to a point, which the pass detects
+/// ([`Scan::collapsed`]). Seams of closed directions are welded only by
+/// the general path.
+pub(super) fn applies(weld: bool, closure: Closure) -> bool {
+    !(weld && (closure.u || closure.v))
+}
+
+/// What the fused pass found over the whole grid.
+pub(super) struct Scan {
+    /// The largest deviation of the measured cells (0 when none was).
+    pub(super) deviation: f64,
+    /// Grid samples (with the block overlaps) and deviation samples.
+    pub(super) evaluations: u64,
+    /// Welding may merge vertices: a row or column may collapse to a point
+    /// within the tolerance of [`build_mesh`](super::build_mesh) (see
+    /// [`finish`]). The mesh written is then not necessarily the welded one.
+    pub(super) collapsed: bool,
+}
+
+/// One block: node rows `row0 .. row0 + rows` and the cells below them,
+/// and where its part of the mesh goes.
+struct Block<'m> {
+    row0: usize,
+    rows: usize,
+    out: Out<'m>,
+}
+
+/// Where a block's vertices and triangles go.
+enum Out<'m> {
+    /// Its share of arrays sized for the whole grid (blocks written in
+    /// parallel); `indices` empty unless the topology is a triangle list.
+    Slices {
+        positions: &'m mut [Vec3],
+        normals: &'m mut [Vec3],
+        uvs: &'m mut [Vec2],
+        indices: &'m mut [u32],
+    },
+    /// Appended to the mesh (blocks written in order): no zero fill to
+    /// write first and then overwrite.
+    Append { mesh: &'m mut Mesh, list: bool },
+}
+
+impl Out<'_> {
+    /// Row `r` of the block (node row `row0 + r`), at texture `u` coordinate `tu`.
+    fn row(&mut self, r: usize, points: &[DVec3], normals: &[DVec3], tu: f32, tex_v: &[f32]) {
+        let uv = |&tv: &f32| Vec2::new(tu, tv);
+        match self {
+            Out::Slices { positions, normals: no, uvs, .. } => {
+                let at = r * points.len();
+                let (po, no, to) = (&mut positions[at..], &mut no[at..], &mut uvs[at..]);
+                po.iter_mut().zip(points).for_each(|(o, p)| *o = p.as_vec3());
+                no.iter_mut().zip(normals).for_each(|(o, n)| *o = n.as_vec3());
+                to.iter_mut().zip(tex_v).for_each(|(o, tv)| *o = uv(tv));
+            }
+            Out::Append { mesh, .. } => {
+                mesh.positions.extend(points.iter().map(|p| p.as_vec3()));
+                mesh.normals.extend(normals.iter().map(|n| n.as_vec3()));
+                mesh.uvs.extend(tex_v.iter().map(uv));
+            }
+        }
+    }
+
+    /// The two triangles of each cell of cell row `a` (of `row0 + a`), in
+    /// `build_mesh`'s order: `template` (cell row 0's) offset by the row.
+    fn cells(&mut self, a: usize, row0: usize, nv: usize, template: &[u32]) {
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "node indices are below nu · nv, a u32 (checked by `grid`)"
+        )]
+        let offset = ((row0 + a) * nv) as u32;
+        match self {
+            Out::Slices { indices, .. } if !indices.is_empty() => {
+                let out = &mut indices[a * template.len()..(a + 1) * template.len()];
+                out.iter_mut().zip(template).for_each(|(o, &i)| *o = i + offset);
+            }
+            Out::Append { mesh, list: true } => {
+                mesh.indices.extend(template.iter().map(|&i| i + offset));
+            }
+            _ => {}
+        }
+    }
+}
+
+/// What one block found.
+struct BlockScan {
+    magnitude: f64,
+    deviation: f64,
+    evaluations: u64,
+    /// The first node of its rows that is not finite (or not as `f32`).
+    error: Option<MeshError>,
+    /// The smallest extent of its rows' boxes (the largest coordinate
+    /// difference within a row; weld only).
+    row_extent: f64,
+    /// Per column, the box of its points over the block's rows, as flat
+    /// coordinates (`3·b + c`; weld only).
+    col_lo: Vec<f64>,
+    col_hi: Vec<f64>,
+}
+
+/// Scratch of one block.
+#[derive(Default)]
+pub(super) struct Buffers {
+    points: Vec<DVec3>,
+    normals: Vec<DVec3>,
+    band: BandBuffers,
+}
+
+/// What every block shares.
+struct Grid<'a> {
+    us: &'a [f64],
+    vs: &'a [f64],
+    stride: usize,
+    weld: bool,
+    tex_u: Vec<f32>,
+    tex_v: Vec<f32>,
+    /// The indices of cell row 0, which every cell row `a` offsets by `a · nv`.
+    cells: Vec<u32>,
+}
+
+/// Size `mesh` for the grid and split its arrays into blocks of
+/// [`band_rows`] node rows.
+fn blocks<'m>(nu: usize, nv: usize, list: bool, mesh: &'m mut Mesh) -> Vec<Block<'m>> {
+    mesh.clear();
+    mesh.positions.resize(nu * nv, Vec3::ZERO);
+    mesh.normals.resize(nu * nv, Vec3::ZERO);
+    mesh.uvs.resize(nu * nv, Vec2::ZERO);
+    if list {
+        mesh.indices.resize((nu - 1) * (nv - 1) * 6, 0);
+    }
+    let rows = band_rows(nv);
+    let mut out = Vec::with_capacity(nu.div_ceil(rows));
+    let (mut p, mut n, mut t) =
+        (&mut mesh.positions[..], &mut mesh.normals[..], &mut mesh.uvs[..]);
+    let mut ix = &mut mesh.indices[..];
+    let mut row0 = 0;
+    while row0 < nu {
+        let own = rows.min(nu - row0);
+        let cells = if list { own.min(nu - 1 - row0) * (nv - 1) * 6 } else { 0 };
+        let (pb, pr) = std::mem::take(&mut p).split_at_mut(own * nv);
+        let (nb, nr) = std::mem::take(&mut n).split_at_mut(own * nv);
+        let (tb, tr) = std::mem::take(&mut t).split_at_mut(own * nv);
+        let (ib, ir) = std::mem::take(&mut ix).split_at_mut(cells);
+        (p, n, t, ix) = (pr, nr, tr, ir);
+        let out_ = Out::Slices { positions: pb, normals: nb, uvs: tb, indices: ib };
+        out.push(Block { row0, rows: own, out: out_ });
+        row0 += own;
+    }
+    out
+}
+
+/// A finite `f64` of at least this magnitude rounds to an infinite `f32`:
+/// `f32::MAX` plus half its unit in the last place (to nearest, ties to
+/// even, and `f32::MAX`'s significand is odd).
+const F32_OVERFLOW: f64 = f32::MAX as f64 + (1u128 << 103) as f64;
+
+/// Lanes of [`row_scan`]: four points of three coordinates, so that the
+/// compiler keeps the accumulators in SIMD registers.
+const LANES: usize = 12;
+
+/// Over a row of points and normals as flat coordinates: whether all are
+/// finite, and the points' box (per coordinate minimum and maximum).
+fn row_scan(points: &[f64], normals: &[f64]) -> (bool, [f64; 3], [f64; 3]) {
+    // `x - x` is 0 for a finite `x` and NaN otherwise; a NaN survives the sums.
+    let mut fin = [0.0; LANES];
+    let (mut lo, mut hi) = ([f64::INFINITY; LANES], [f64::NEG_INFINITY; LANES]);
+    let (pc, nc) = (points.chunks_exact(LANES), normals.chunks_exact(LANES));
+    let (pr, nr) = (pc.remainder(), nc.remainder());
+    for (p, n) in pc.zip(nc) {
+        for i in 0..LANES {
+            fin[i] += (p[i] - p[i]) + (n[i] - n[i]);
+            (lo[i], hi[i]) = (lo[i].min(p[i]), hi[i].max(p[i]));
+        }
+    }
+    // The remainder is whole points too: lane `i` is coordinate `i % 3`.
+    for (i, (&p, &n)) in pr.iter().zip(nr).enumerate() {
+        fin[i] += (p - p) + (n - n);
+        (lo[i], hi[i]) = (lo[i].min(p), hi[i].max(p));
+    }
+    let (mut l3, mut h3) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for i in 0..LANES {
+        (l3[i % 3], h3[i % 3]) = (l3[i % 3].min(lo[i]), h3[i % 3].max(hi[i]));
+    }
+    (fin.iter().all(|&x| x == 0.0), l3, h3)
+}
+
+/// Sample, check, measure, convert and index one block.
+fn run<S: Surface + ?Sized>(
+    s: &S,
+    g: &Grid<'_>,
+    mut b: Block<'_>,
+    buf: &mut Buffers,
+) -> BlockScan {
+    let (nu, nv) = (g.us.len(), g.vs.len());
+    let cells = b.rows.min(nu - 1 - b.row0);
+    let sampled = &g.us[b.row0..=b.row0 + cells];
+    s.sample_grid(sampled, g.vs, &mut buf.points, &mut buf.normals);
+    let mut out = BlockScan {
+        magnitude: 1e-300,
+        deviation: 0.0,
+        evaluations: buf.points.len() as u64,
+        error: None,
+        row_extent: f64::INFINITY,
+        col_lo: if g.weld { vec![f64::INFINITY; 3 * nv] } else { Vec::new() },
+        col_hi: if g.weld { vec![f64::NEG_INFINITY; 3 * nv] } else { Vec::new() },
+    };
+    let own = b.rows * nv;
+    for (r, row) in buf.points[..own].chunks_exact(nv).enumerate() {
+        let nrow = &buf.normals[r * nv..(r + 1) * nv];
+        let flat: &[f64] = bytemuck::cast_slice(row);
+        let (finite, lo, hi) = row_scan(flat, bytemuck::cast_slice(nrow));
+        let mag = (0..3).map(|c| lo[c].abs().max(hi[c].abs())).fold(0.0, f64::max);
+        out.magnitude = out.magnitude.max(mag);
+        if !(finite && mag < F32_OVERFLOW) {
+            let bad = |(p, n): (&DVec3, &DVec3)| {
+                !(p.is_finite() && n.is_finite() && p.as_vec3().is_finite())
+            };
+            let c = row.iter().zip(nrow).position(bad).unwrap_or(0);
+            let (u, v, p, n) = (g.us[b.row0 + r], g.vs[c], row[c], nrow[c]);
+            out.error = Some(if p.is_finite() && n.is_finite() {
+                MeshError::OutsideF32 { u, v, point: p.to_array() }
+            } else {
+                MeshError::SurfaceNotFinite { u, v }
+            });
+            return out;
+        }
+        b.out.row(r, row, nrow, g.tex_u[b.row0 + r], &g.tex_v);
+        if g.weld {
+            out.row_extent = out.row_extent.min((0..3).map(|c| hi[c] - lo[c]).fold(0.0, f64::max));
+            let (cl, ch) = (&mut out.col_lo[..], &mut out.col_hi[..]);
+            for ((l, h), &x) in cl.iter_mut().zip(ch.iter_mut()).zip(flat) {
+                (*l, *h) = (l.min(x), h.max(x));
+            }
+        }
+    }
+    if cells > 0 && g.stride > 0 {
+        let lines = MeasureLines::new(sampled, g.vs);
+        let bands: Vec<(usize, usize)> = if g.stride == 1 {
+            vec![(0, cells)]
+        } else {
+            (0..cells).filter(|r| (b.row0 + r) % g.stride == 0).map(|r| (r, r + 1)).collect()
+        };
+        for rows in bands {
+            let (w, e) = band(s, sampled, g.vs, &buf.points, &lines, rows, &mut buf.band, None);
+            out.deviation = f64::max(out.deviation, w);
+            out.evaluations += e;
+        }
+    }
+    for a in 0..cells {
+        b.out.cells(a, b.row0, nv, &g.cells);
+    }
+    out
+}
+
+/// The blocks' findings as one [`Scan`], or the first error in grid order.
+///
+/// `build_mesh` welds a row (column) whose points are all within
+/// `eps = 10⁻¹² · max(magnitude, 1)` of its first. Such a line's box has
+/// an extent (largest coordinate difference) of at most `2·eps`; a line
+/// whose extent is above `4·eps` has a point more than `2·eps` from the
+/// first, which no rounding of the distance brings within `eps`. So only
+/// lines of extent up to `4·eps` may weld, and those send the tessellation
+/// to the general path, which decides exactly.
+fn finish(scans: Vec<BlockScan>, weld: bool) -> Result<Scan, MeshError> {
+    let mut scan = Scan { deviation: 0.0, evaluations: 0, collapsed: false };
+    let (mut magnitude, mut row_extent) = (1e-300_f64, f64::INFINITY);
+    let (mut col_lo, mut col_hi): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    for b in scans {
+        if let Some(e) = b.error {
+            return Err(e);
+        }
+        scan.deviation = f64::max(scan.deviation, b.deviation);
+        scan.evaluations += b.evaluations;
+        magnitude = magnitude.max(b.magnitude);
+        row_extent = row_extent.min(b.row_extent);
+        if col_lo.is_empty() {
+            (col_lo, col_hi) = (b.col_lo, b.col_hi);
+        } else {
+            col_lo.iter_mut().zip(&b.col_lo).for_each(|(m, &x)| *m = m.min(x));
+            col_hi.iter_mut().zip(&b.col_hi).for_each(|(m, &x)| *m = m.max(x));
+        }
+    }
+    if weld {
+        let eps = 1e-12 * magnitude.max(1.0);
+        let col_extent = col_lo.chunks_exact(3).zip(col_hi.chunks_exact(3)).map(|(l, h)| {
+            (0..3).map(|c| h[c] - l[c]).fold(0.0, f64::max)
+        });
+        scan.collapsed =
+            row_extent <= 4.0 * eps || col_extent.fold(f64::INFINITY, f64::min) <= 4.0 * eps;
+    }
+    Ok(scan)
+}
+
+/// The shared inputs of the blocks, after checking that node indices fit
+/// `u32`.
+fn grid<'a, S: Surface + ?Sized>(
+    s: &S,
+    us: &'a [f64],
+    vs: &'a [f64],
+    stride: usize,
+    weld: bool,
+) -> Result<Grid<'a>, MeshError> {
+    let nodes = us.len() * vs.len();
+    if u32::try_from(nodes).is_err() {
+        return Err(MeshError::IndexOverflow { what: "vertices", count: nodes as u64 });
+    }
+    let dom = s.domain();
+    let (du, dv) = (dom.u.1 - dom.u.0, dom.v.1 - dom.v.0);
+    Ok(Grid {
+        us,
+        vs,
+        stride,
+        weld,
+        tex_u: us.iter().map(|&u| tex((u - dom.u.0) / du)).collect(),
+        tex_v: vs.iter().map(|&v| tex((v - dom.v.0) / dv)).collect(),
+        cells: (0..vs.len() - 1)
+            .flat_map(|c| {
+                #[expect(clippy::cast_possible_truncation, reason = "c + 1 < nv ≤ u32::MAX")]
+                let (r0, r1, c) = (0, vs.len() as u32, c as u32);
+                [r0 + c, r1 + c, r0 + c + 1, r0 + c + 1, r1 + c, r1 + c + 1]
+            })
+            .collect(),
+    })
+}
+
+/// The fused pass on this thread: the deviation on every `stride`-th cell
+/// row (none for 0), the mesh written as a triangle list when `list`
+/// (otherwise its vertex arrays only).
+pub(super) fn uniform<S: Surface + ?Sized>(
+    s: &S,
+    (us, vs): (&[f64], &[f64]),
+    stride: usize,
+    weld: bool,
+    list: bool,
+    mesh: &mut Mesh,
+) -> Result<Scan, MeshError> {
+    let g = grid(s, us, vs, stride, weld)?;
+    let mut buf = Buffers::default();
+    let mut scans = Vec::new();
+    let (nu, nv) = (us.len(), vs.len());
+    mesh.clear();
+    mesh.positions.reserve(nu * nv);
+    mesh.normals.reserve(nu * nv);
+    mesh.uvs.reserve(nu * nv);
+    if list {
+        mesh.indices.reserve((nu - 1) * (nv - 1) * 6);
+    }
+    let mut row0 = 0;
+    while row0 < nu {
+        let own = band_rows(nv).min(nu - row0);
+        let b = Block { row0, rows: own, out: Out::Append { mesh: &mut *mesh, list } };
+        let scan = run(s, &g, b, &mut buf);
+        let failed = scan.error.is_some();
+        scans.push(scan);
+        if failed {
+            break;
+        }
+        row0 += own;
+    }
+    finish_mesh(mesh, list);
+    finish(scans, weld)
+}
+
+/// [`uniform`] with the blocks shared out across rayon's pool: the same
+/// mesh and findings.
+#[cfg(feature = "rayon")]
+pub(super) fn par_uniform<S: Surface + Sync + ?Sized>(
+    s: &S,
+    (us, vs): (&[f64], &[f64]),
+    stride: usize,
+    weld: bool,
+    list: bool,
+    mesh: &mut Mesh,
+) -> Result<Scan, MeshError> {
+    use rayon::prelude::*;
+    let g = grid(s, us, vs, stride, weld)?;
+    let scans: Vec<BlockScan> = blocks(us.len(), vs.len(), list, mesh)
+        .into_par_iter()
+        .map_init(Buffers::default, |buf, b| run(s, &g, b, buf))
+        .collect();
+    finish_mesh(mesh, list);
+    finish(scans, weld)
+}
+
+fn finish_mesh(mesh: &mut Mesh, list: bool) {
+    if list {
+        mesh.topology = Topology::TriangleList;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f32_overflow_is_where_f32_rounds_to_infinity() {
+        #[expect(clippy::cast_possible_truncation, reason = "the rounding under test")]
+        let to32 = |x: f64| x as f32;
+        assert!(to32(F32_OVERFLOW).is_infinite());
+        let below = f64::from_bits(F32_OVERFLOW.to_bits() - 1);
+        assert_eq!(to32(below), f32::MAX);
+        assert!(to32(-below).is_finite() && to32(-F32_OVERFLOW).is_infinite());
+    }
+
+    #[test]
+    fn row_scan_finds_the_box_and_what_is_not_finite() {
+        for n in [1, 4, 5, 9] {
+            let pts: Vec<f64> = (0..3 * n).map(|i| (i as f64 * 0.7).sin() * 3.0).collect();
+            let nrm = vec![0.5; 3 * n];
+            let (finite, lo, hi) = row_scan(&pts, &nrm);
+            assert!(finite);
+            for c in 0..3 {
+                let col = pts.iter().skip(c).step_by(3);
+                assert_eq!(lo[c], col.clone().copied().fold(f64::INFINITY, f64::min));
+                assert_eq!(hi[c], col.copied().fold(f64::NEG_INFINITY, f64::max));
+            }
+            for k in 0..3 * n {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let mut p = pts.clone();
+                    p[k] = bad;
+                    assert!(!row_scan(&p, &nrm).0);
+                    let mut m = nrm.clone();
+                    m[k] = bad;
+                    assert!(!row_scan(&pts, &m).0);
+                }
+            }
+        }
+    }
+}
