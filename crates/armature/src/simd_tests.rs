@@ -76,8 +76,8 @@ proptest! {
         with_level(SimdLevel::Scalar, || c.points_into(&us, &mut scalar));
         with_level(SimdLevel::Avx2Fma, || c.points_into(&us, &mut best));
         for (k, (a, b)) in scalar.iter().zip(&best).enumerate() {
-            // The scalar batch is the pointwise evaluation, bit for bit.
-            prop_assert_eq!(*a, c.point(us[k]));
+            // (The batch against the pointwise evaluation: the tests of
+            // `curve::segment`.)
             prop_assert!(close(*a, *b, c.scale()), "u = {}: {} vs {}", us[k], a, b);
         }
     }

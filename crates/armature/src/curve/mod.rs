@@ -28,6 +28,8 @@ mod knots;
 mod nearest;
 mod nurbs;
 mod ops;
+mod segment;
+mod span_table;
 
 pub(crate) use arclen::integrate;
 pub use arclen::ArcLengthParam;
@@ -39,7 +41,7 @@ pub use basis::{
 pub use bezier::BezierCurve;
 pub use catmull_rom::{CatmullRom, Ends, Parameterization};
 pub use conic::{arc, circle, ellipse, elliptical_arc};
-pub(crate) use knots::LINEAR_SPAN_SEARCH;
 pub use knots::{DistinctKnots, KnotVector};
 pub use nearest::ClosestPoint;
+pub(crate) use span_table::{span_of, SpanTable};
 pub use nurbs::{CurveWorkspace, NurbsCurve, NurbsCurve2, NurbsCurve3};

@@ -6,10 +6,12 @@
 //! works on them.
 
 use super::basis::{
-    basis_fixed, basis_fixed_d1, basis_funs, basis_funs_d1, ders_basis_funs_in,
+    basis_fixed_d1, basis_funs, basis_funs_d1, ders_basis_funs_in,
     ders_basis_funs_into, with_width, BasisBuffers, BasisWorkspace,
 };
 use super::knots::KnotVector;
+use super::segment::Segment;
+use super::span_table::{span_of, SpanTable, MAX_FIXED_DEGREE};
 use crate::error::CurveError;
 use crate::error::ParameterError;
 use crate::math::{binomial, ControlPoint, Vector};
@@ -57,6 +59,9 @@ pub struct NurbsCurve<P: ControlPoint> {
     knots: KnotVector,
     points: Vec<P::Homogeneous>,
     rational: bool,
+    /// The reciprocal knot differences of the fixed-degree paths (degrees 1
+    /// to 5; derived from `knots`, at most `3p` values per control point).
+    table: SpanTable,
 }
 
 /// The largest coordinate magnitude of a control point, and of a weighted
@@ -162,7 +167,7 @@ impl<P: ControlPoint> NurbsCurve<P> {
         crate::limits::Limits::current().check_curve_points("control points", points.len())?;
         let (hp, rational) = validate_points(&points, weights.as_deref())?;
         let kv = KnotVector::for_control_points(degree, knots, points.len())?;
-        Ok(Self { knots: kv, points: hp, rational })
+        Ok(Self::assemble(kv, hp, rational))
     }
 
     /// A curve on an already validated knot vector.
@@ -177,7 +182,7 @@ impl<P: ControlPoint> NurbsCurve<P> {
     ) -> Result<Self, CurveError> {
         check_knot_count(&knots, points.len())?;
         let (hp, rational) = validate_points(&points, weights.as_deref())?;
-        Ok(Self { knots, points: hp, rational })
+        Ok(Self::assemble(knots, hp, rational))
     }
 
     /// A clamped uniform B-spline (non-rational) through `points` as control polygon.
@@ -225,13 +230,19 @@ impl<P: ControlPoint> NurbsCurve<P> {
             }
             rational |= w != 1.0;
         }
-        Ok(Self { knots, points, rational })
+        Ok(Self::assemble(knots, points, rational))
     }
 
     /// Internal constructor for algorithms that preserve validity.
     pub(crate) fn from_parts(knots: KnotVector, points: Vec<P::Homogeneous>) -> Self {
         let rational = points.iter().any(|h| P::weight_of(*h) != 1.0);
-        Self { knots, points, rational }
+        Self::assemble(knots, points, rational)
+    }
+
+    /// The curve with its reciprocal table.
+    fn assemble(knots: KnotVector, points: Vec<P::Homogeneous>, rational: bool) -> Self {
+        let table = SpanTable::new(&knots, MAX_FIXED_DEGREE);
+        Self { knots, points, rational, table }
     }
 
     /// Degree `p`.
@@ -296,23 +307,25 @@ impl<P: ControlPoint> NurbsCurve<P> {
         self.points.iter().map(|h| P::weight_of(*h)).collect()
     }
 
-    /// The point `C(u)` (The NURBS Book A4.1). `u` is clamped to the domain.
+    /// The point `C(u)` (The NURBS Book A2.2 + A4.1). `u` is clamped to the
+    /// domain. Degrees 1 to 5 run fixed-size, unrolled code that multiplies
+    /// by stored reciprocal knot differences where A2.2 divides (so they may
+    /// differ from [`basis_funs`] in the last bits).
     #[inline]
     #[must_use]
     pub fn point(&self, u: f64) -> P {
         let u = self.knots.clamp_param(u);
-        let span = self.knots.find_span(u);
+        let span = span_of(&self.knots, u);
         self.point_in_span::<Plain>(span, u)
     }
 
-    /// `C(u)` for a clamped `u` whose span is `span`. Degrees 1 to 5 use
-    /// fixed-size, unrolled code with the same arithmetic as the general path.
+    /// `C(u)` for a clamped `u` whose span is `span`.
     #[inline(always)]
     fn point_in_span<M: Madd>(&self, span: usize, u: f64) -> P {
         let p = self.degree();
         let k = self.knots.knots();
         let base = span - p;
-        with_width!(p, [1, 2, 3, 4, 5], W => self.combine_fixed::<M, W>(base, &basis_fixed::<W>(span, u, k)), _ => {
+        with_width!(p, [1, 2, 3, 4, 5], W => self.combine_fixed::<M, W>(base, &self.table.basis::<W>(span, u, k)), _ => {
             if p < STACK {
                 let mut n = [0.0; STACK];
                 basis_funs(span, u, p, k, &mut n);
@@ -568,10 +581,29 @@ impl<P: ControlPoint> NurbsCurve<P> {
     }
 
     /// Evaluate many parameters into `out` (same length as `params`), at the
-    /// [`simd::level`] in force: with AVX2 + FMA the control-point sums are
-    /// fused multiply–adds, so the points may differ from [`NurbsCurve::point`]
-    /// in their last bits (the bound: [`crate::simd`]); at
-    /// [`SimdLevel::Scalar`](simd::SimdLevel::Scalar) they are identical.
+    /// [`simd::level`] in force.
+    ///
+    /// Degrees 1 to 5 evaluate each span as a Bézier segment (Bézier
+    /// extraction: The NURBS Book §5.3 and A5.6; Borden, Scott, Evans &
+    /// Hughes 2011), its homogeneous control points computed by knot
+    /// insertion and then summed with the Bernstein polynomials of the local
+    /// parameter `t = (u − u_s)/(u_{s+1} − u_s)`: no division but the final
+    /// projection. A run of sorted parameters extracts each span on entering
+    /// it; unsorted parameters extract the whole curve once when the batch
+    /// holds at least 16 parameters per span, and otherwise take the
+    /// pointwise path of [`NurbsCurve::point`]. Spans are those of
+    /// [`KnotVector::find_span`], and `u` is clamped, as in `point`. Higher
+    /// degrees take the pointwise path.
+    ///
+    /// With AVX2 + FMA the sums are fused multiply–adds (see
+    /// [`crate::simd`]). Either way the points may differ from
+    /// [`NurbsCurve::point`] by rounding: every Bézier point is a convex
+    /// combination of `p + 1` control points and every point a convex
+    /// combination of `p + 1` Bézier points, and the property tests bound the
+    /// difference per coordinate by `64 ε (p + 1) ρ (|C(u)| + s)`, `ε = 2⁻⁵²`,
+    /// `s` the curve's [`scale`](NurbsCurve::scale) and `ρ` the ratio of its
+    /// largest to its smallest weight (1 for a B-spline), for degrees 1 to 7,
+    /// rational and not, at knots and between, spans varying 1000 : 1.
     ///
     /// # Panics
     /// If `out.len() != params.len()`.
@@ -583,18 +615,82 @@ impl<P: ControlPoint> NurbsCurve<P> {
     /// [`NurbsCurve::points_into`] with the multiply–adds of `M`.
     #[inline(always)]
     fn points_into_with<M: Madd>(&self, params: &[f64], out: &mut [P]) {
-        // Sorted runs of parameters (sampling in order) mostly stay in the span
-        // of the previous one, so there the previous span is tried before the
-        // search. For a clamped `u`, a span `s` with `u_s <= u < u_{s+1}` is
-        // exactly what `find_span` answers, so the results are those of
-        // `point`. Unsorted runs skip the hint, which would chain every search
-        // to the one before, and evaluate two parameters at a time so that
-        // their independent work overlaps.
+        with_width!(
+            self.degree(),
+            [1, 2, 3, 4, 5],
+            W => self.points_bezier::<M, W>(params, out),
+            _ => self.points_pointwise::<M>(params, out),
+        );
+    }
+
+    /// Whether `params` is sorted (a NaN anywhere makes it unsorted).
+    #[inline(always)]
+    fn is_sorted(params: &[f64]) -> bool {
+        params.windows(2).all(|w| w[0] <= w[1])
+    }
+
+    /// [`NurbsCurve::points_into`] for degree `W - 1` by Bézier segments.
+    #[inline(always)]
+    fn points_bezier<M: Madd, const W: usize>(&self, params: &[f64], out: &mut [P]) {
+        // Sorted runs (sampling in order) keep the segment of the previous
+        // parameter while it holds: for a clamped `u`, a span `s` with
+        // `u_s <= u < u_{s+1}` is exactly what `find_span` answers.
+        const RUN: usize = 256;
+        // Unsorted parameters per span above which extracting every span
+        // once costs less than the pointwise path.
+        const WHOLE: usize = 16;
+        let k = self.knots.knots();
+        let p = W - 1;
+        let spans = self.points.len() - p;
+        let use_whole = params.len() >= WHOLE * spans;
+        let mut whole: Option<Vec<Segment<P::Homogeneous, W>>> = None;
+        let mut span = usize::MAX;
+        let mut seg = Segment::<P::Homogeneous, W>::empty(0.0);
+        for (out, params) in out.chunks_mut(RUN).zip(params.chunks(RUN)) {
+            if Self::is_sorted(params) {
+                for (o, &u) in out.iter_mut().zip(params) {
+                    let u = self.knots.clamp_param(u);
+                    if span == usize::MAX || !(k[span] <= u && u < k[span + 1]) {
+                        let s = span_of(&self.knots, u);
+                        if s != span {
+                            span = s;
+                            seg = Segment::extract(k, &self.points, s);
+                        }
+                    }
+                    *o = self.finish(seg.eval::<M>(u));
+                }
+            } else if use_whole {
+                let segs = whole.get_or_insert_with(|| {
+                    (p..p + spans)
+                        .map(|s| {
+                            if k[s] < k[s + 1] {
+                                Segment::extract(k, &self.points, s)
+                            } else {
+                                Segment::empty(k[s])
+                            }
+                        })
+                        .collect()
+                });
+                for (o, &u) in out.iter_mut().zip(params) {
+                    let u = self.knots.clamp_param(u);
+                    *o = self.finish(segs[span_of(&self.knots, u) - p].eval::<M>(u));
+                }
+            } else {
+                self.points_unsorted::<M>(params, out);
+            }
+        }
+    }
+
+    /// [`NurbsCurve::points_into`] point by point, as [`NurbsCurve::point`]
+    /// evaluates (the degrees without Bézier segments).
+    #[inline(always)]
+    fn points_pointwise<M: Madd>(&self, params: &[f64], out: &mut [P]) {
+        // As in `points_bezier`, sorted runs try the previous span first.
         const RUN: usize = 256;
         let k = self.knots.knots();
         let mut span = self.degree();
         for (out, params) in out.chunks_mut(RUN).zip(params.chunks(RUN)) {
-            if params.windows(2).all(|w| w[0] <= w[1]) {
+            if Self::is_sorted(params) {
                 for (o, &u) in out.iter_mut().zip(params) {
                     let u = self.knots.clamp_param(u);
                     if !(k[span] <= u && u < k[span + 1]) {
@@ -603,24 +699,31 @@ impl<P: ControlPoint> NurbsCurve<P> {
                     *o = self.point_in_span::<M>(span, u);
                 }
             } else {
-                let mut oc = out.chunks_exact_mut(2);
-                let mut pc = params.chunks_exact(2);
-                for (o, u) in (&mut oc).zip(&mut pc) {
-                    let u0 = self.knots.clamp_param(u[0]);
-                    let u1 = self.knots.clamp_param(u[1]);
-                    let s0 = self.knots.find_span(u0);
-                    let s1 = self.knots.find_span(u1);
-                    o[0] = self.point_in_span::<M>(s0, u0);
-                    o[1] = self.point_in_span::<M>(s1, u1);
-                }
-                for (o, &u) in oc.into_remainder().iter_mut().zip(pc.remainder()) {
-                    let u = self.knots.clamp_param(u);
-                    *o = self.point_in_span::<M>(self.knots.find_span(u), u);
-                }
+                self.points_unsorted::<M>(params, out);
             }
         }
     }
 
+    /// Unsorted parameters point by point. The span hint of sorted runs
+    /// would chain every search to the one before, so there is none; two
+    /// parameters at a time, so that their independent work overlaps.
+    #[inline(always)]
+    fn points_unsorted<M: Madd>(&self, params: &[f64], out: &mut [P]) {
+        let mut oc = out.chunks_exact_mut(2);
+        let mut pc = params.chunks_exact(2);
+        for (o, u) in (&mut oc).zip(&mut pc) {
+            let u0 = self.knots.clamp_param(u[0]);
+            let u1 = self.knots.clamp_param(u[1]);
+            let s0 = span_of(&self.knots, u0);
+            let s1 = span_of(&self.knots, u1);
+            o[0] = self.point_in_span::<M>(s0, u0);
+            o[1] = self.point_in_span::<M>(s1, u1);
+        }
+        for (o, &u) in oc.into_remainder().iter_mut().zip(pc.remainder()) {
+            let u = self.knots.clamp_param(u);
+            *o = self.point_in_span::<M>(span_of(&self.knots, u), u);
+        }
+    }
     /// A size scale of the control polygon (largest coordinate magnitude, at least 1),
     /// used to make tolerances relative.
     #[must_use]

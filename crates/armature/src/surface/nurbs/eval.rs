@@ -2,10 +2,10 @@
 //! partials in one pass, all partials up to an order (A3.6 + A4.4), and the
 //! [`Surface`] impl.
 
-use super::span_table::span_of;
 use super::{project, NurbsSurface, STACK};
 use crate::curve::{
-    basis_funs, basis_funs_d1, ders_basis_funs_into, with_width, BasisWorkspace, KnotVector,
+    basis_funs, basis_funs_d1, ders_basis_funs_into, span_of, with_width, BasisWorkspace,
+    KnotVector,
 };
 use crate::math::binomial;
 use crate::surface::{Closure, Partials, SecondPartials, Surface, SurfaceDomain};
@@ -27,7 +27,7 @@ impl NurbsSurface {
 
     /// [`NurbsSurface::point`] at clamped `(u, v)` for degrees `(WU - 1, WV - 1)`:
     /// fixed-size, unrolled, and the basis functions without a division
-    /// ([`SpanTable`]).
+    /// (`curve::SpanTable`).
     #[inline(always)]
     fn point_fixed<const WU: usize, const WV: usize>(&self, u: f64, v: f64) -> DVec3 {
         let (su, sv) = (span_of(&self.ku, u), span_of(&self.kv, v));

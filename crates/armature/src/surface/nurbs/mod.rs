@@ -13,25 +13,26 @@
 //!
 //! The type, its constructors and accessors live here; evaluation in
 //! `eval.rs` (point, partials, derivatives, the [`Surface`] impl), grid
-//! evaluation in `grid.rs`, the per-span reciprocal tables of the
-//! fixed-degree paths in `span_table.rs`, and the exact operations (iso-curves,
+//! evaluation in `grid.rs`, and the exact operations (iso-curves,
 //! knot insertion, transposition, transformation) in `ops.rs`.
 
-use crate::curve::KnotVector;
+use crate::curve::{KnotVector, SpanTable};
 use crate::error::SurfaceError;
 use crate::limits::Limits;
 use glam::{DVec3, DVec4};
-use span_table::SpanTable;
 
 mod eval;
 mod grid;
 mod ops;
-mod span_table;
 #[cfg(test)]
 mod tests;
 
 /// Degrees below this use stack buffers in the general evaluation paths.
 const STACK: usize = 32;
+
+/// The largest degree (in each direction) with fixed-size evaluation code,
+/// as the `with_width!` lists of `eval.rs` and `grid.rs` name them.
+const FIXED_DEGREE: usize = 3;
 
 /// Check a control grid is non-empty, within [`Limits::max_surface_points`]
 /// (`rows × columns`, the first row's length), rectangular and finite;
@@ -81,8 +82,9 @@ pub struct NurbsSurface {
     nv: usize,
     points: Vec<DVec4>,
     rational: bool,
-    /// Per-span reciprocal knot differences of each direction (derived from
-    /// `ku` and `kv`; see [`SpanTable`]).
+    /// Per-span reciprocal knot differences of each direction for the
+    /// fixed-degree paths (degrees up to `FIXED_DEGREE`; derived from `ku`
+    /// and `kv`; see `curve::SpanTable`).
     tu: SpanTable,
     tv: SpanTable,
 }
@@ -156,7 +158,7 @@ impl NurbsSurface {
     ) -> Self {
         debug_assert_eq!(points.len(), nu * nv);
         let rational = points.iter().any(|h| h.w != 1.0);
-        let (tu, tv) = (SpanTable::new(&ku), SpanTable::new(&kv));
+        let (tu, tv) = (SpanTable::new(&ku, FIXED_DEGREE), SpanTable::new(&kv, FIXED_DEGREE));
         Self { ku, kv, nu, nv, points, rational, tu, tv }
     }
 

@@ -1,7 +1,9 @@
 //! Per-span reciprocal knot differences for the fixed-degree evaluation
-//! paths of [`NurbsSurface`](super::NurbsSurface), and the inline span search.
+//! paths of [`NurbsCurve`](super::NurbsCurve) (degrees 1 to 5) and
+//! [`NurbsSurface`](crate::surface::NurbsSurface) (1 to 3 in each
+//! direction), and the inline span search they share.
 
-use crate::curve::{KnotVector, LINEAR_SPAN_SEARCH};
+use super::knots::{KnotVector, LINEAR_SPAN_SEARCH};
 
 /// [`KnotVector::find_span`] of a clamped (not NaN) `u`, inline: for the
 /// short knot vectors that `find_span` counts, the same branch-free count
@@ -9,7 +11,7 @@ use crate::curve::{KnotVector, LINEAR_SPAN_SEARCH};
 /// the spills around it); longer ones (`find_span`'s bucket lookup), and
 /// the domain end, go to `find_span`.
 #[inline(always)]
-pub(super) fn span_of(kv: &KnotVector, u: f64) -> usize {
+pub(crate) fn span_of(kv: &KnotVector, u: f64) -> usize {
     let (k, p) = (kv.knots(), kv.degree());
     let n = k.len() - p - 2;
     let interior = &k[p + 1..=n];
@@ -20,7 +22,7 @@ pub(super) fn span_of(kv: &KnotVector, u: f64) -> usize {
 }
 
 /// The largest degree with fixed-size evaluation code (and a [`SpanTable`]).
-const MAX_FIXED_DEGREE: usize = 3;
+pub(crate) const MAX_FIXED_DEGREE: usize = 5;
 
 /// The reciprocal knot differences that The NURBS Book's A2.2 divides by,
 /// per knot span, so that the basis functions of a point need no division.
@@ -31,10 +33,12 @@ const MAX_FIXED_DEGREE: usize = 3;
 /// depends on the knots alone, and is positive in every non-empty span (the
 /// only ones [`KnotVector::find_span`] returns); empty spans hold zeros. The
 /// first-derivative factors `p / (u_{i+p+1} - u_{i+1})`, `i = s - p + r`,
-/// are `p` times row `p`'s. Built only up to [`MAX_FIXED_DEGREE`], the
-/// degrees whose fixed-size code reads it; empty otherwise.
+/// are `p` times row `p`'s. Built only up to a degree its owner names
+/// (at most [`MAX_FIXED_DEGREE`]), the degrees whose fixed-size code reads
+/// it; empty otherwise. So it holds at most `T ≤ 3p` values per span: its
+/// memory is bounded by `3p` times the number of control points.
 #[derive(Clone, PartialEq)]
-pub(super) struct SpanTable {
+pub(crate) struct SpanTable {
     inv: Vec<f64>,
 }
 
@@ -45,9 +49,11 @@ impl std::fmt::Debug for SpanTable {
 }
 
 impl SpanTable {
-    pub(super) fn new(kv: &KnotVector) -> Self {
+    /// The table of `kv` if its degree is at most `max_degree` (itself at
+    /// most [`MAX_FIXED_DEGREE`]), else an empty one.
+    pub(crate) fn new(kv: &KnotVector, max_degree: usize) -> Self {
         let p = kv.degree();
-        if p > MAX_FIXED_DEGREE {
+        if p > max_degree.min(MAX_FIXED_DEGREE) {
             return Self { inv: Vec::new() };
         }
         let k = kv.knots();
@@ -109,7 +115,7 @@ impl SpanTable {
 
     /// The `W` non-zero basis functions of degree `W - 1` at `u` in span `s`.
     #[inline(always)]
-    pub(super) fn basis<const W: usize>(&self, s: usize, u: f64, knots: &[f64]) -> [f64; W] {
+    pub(crate) fn basis<const W: usize>(&self, s: usize, u: f64, knots: &[f64]) -> [f64; W] {
         let inv = self.span::<W>(s);
         let (left, right) = Self::left_right::<W>(s, u, knots);
         let mut n = [0.0; W];
@@ -121,7 +127,7 @@ impl SpanTable {
     /// The basis functions and their first derivatives (The NURBS Book eq.
     /// 2.7 on the degree `W - 2` row of the same triangle).
     #[inline(always)]
-    pub(super) fn basis_d1<const W: usize>(
+    pub(crate) fn basis_d1<const W: usize>(
         &self,
         s: usize,
         u: f64,
