@@ -43,5 +43,5 @@ pub use catmull_rom::{CatmullRom, Ends, Parameterization};
 pub use conic::{arc, circle, ellipse, elliptical_arc};
 pub use knots::{DistinctKnots, KnotVector};
 pub use nearest::ClosestPoint;
-pub(crate) use span_table::{span_of, SpanTable};
 pub use nurbs::{CurveWorkspace, NurbsCurve, NurbsCurve2, NurbsCurve3};
+pub(crate) use span_table::{span_of, SpanTable};

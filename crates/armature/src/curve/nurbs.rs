@@ -6,8 +6,8 @@
 //! works on them.
 
 use super::basis::{
-    basis_fixed_d1, basis_funs, basis_funs_d1, ders_basis_funs_in,
-    ders_basis_funs_into, with_width, BasisBuffers, BasisWorkspace,
+    basis_fixed_d1, basis_funs, basis_funs_d1, ders_basis_funs_in, ders_basis_funs_into,
+    with_width, BasisBuffers, BasisWorkspace,
 };
 use super::knots::KnotVector;
 use super::segment::Segment;

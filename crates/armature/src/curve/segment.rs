@@ -138,14 +138,19 @@ mod tests {
     fn check(c: &NurbsCurve3, u: f64, got: DVec3) -> Result<(), TestCaseError> {
         let want = reference(c, u);
         let w = c.to_weights();
-        let rho = w.iter().copied().fold(0.0, f64::max) / w.iter().copied().fold(f64::MAX, f64::min);
+        let rho =
+            w.iter().copied().fold(0.0, f64::max) / w.iter().copied().fold(f64::MAX, f64::min);
         let tol = 64.0
             * f64::EPSILON
             * (c.degree() + 1) as f64
             * rho
             * (want.abs().max_element() + c.scale());
         let err = (got - want).abs().max_element();
-        prop_assert!(err <= tol, "p = {}, u = {u}: {got} vs {want} (error {err:e}, bound {tol:e})", c.degree());
+        prop_assert!(
+            err <= tol,
+            "p = {}, u = {u}: {got} vs {want} (error {err:e}, bound {tol:e})",
+            c.degree()
+        );
         Ok(())
     }
 
@@ -226,8 +231,9 @@ mod tests {
     /// with each other where they take the same segments.
     #[test]
     fn clamped_ends_are_exact() {
-        let pts: Vec<DVec3> =
-            (0..9).map(|i| DVec3::new(f64::from(i), f64::from(i * i % 5), f64::from(i % 3))).collect();
+        let pts: Vec<DVec3> = (0..9)
+            .map(|i| DVec3::new(f64::from(i), f64::from(i * i % 5), f64::from(i % 3)))
+            .collect();
         for p in 1..=5 {
             let w: Vec<f64> = (0..9).map(|i| 0.5 + f64::from(i % 4) * 0.5).collect();
             let c = NurbsCurve3::clamped_uniform(p, pts.clone()).unwrap();
@@ -241,10 +247,19 @@ mod tests {
                     let mut out = vec![DVec3::ZERO; params.len()];
                     c.points_into(params, &mut out);
                     for (&u, &o) in params.iter().zip(&out) {
-                        let end = if u == a { pts[0] } else if u == b { pts[8] } else { continue };
+                        let end = if u == a {
+                            pts[0]
+                        } else if u == b {
+                            pts[8]
+                        } else {
+                            continue;
+                        };
                         // A B-spline exactly; a NURBS up to the rounding of w·P / w.
                         let tol = if c.is_rational() { 2.0 * f64::EPSILON * 8.0 } else { 0.0 };
-                        assert!((o - end).abs().max_element() <= tol, "p = {p}, u = {u}: {o} vs {end}");
+                        assert!(
+                            (o - end).abs().max_element() <= tol,
+                            "p = {p}, u = {u}: {o} vs {end}"
+                        );
                     }
                 }
             }
