@@ -305,7 +305,9 @@ pub fn tessellate<S: Surface + ?Sized>(
         grid: &|us, vs, p, n| surface.sample_grid(us, vs, p, n),
         measure: &|us, vs, g, k| measure(surface, us, vs, g, k),
         marks: &|us, vs, g, n, m| refine_marks(surface, us, vs, g, n, m),
-        uniform: &|lines, k, weld, list, mesh| uniform::uniform(surface, lines, k, weld, list, mesh),
+        uniform: &|lines, k, weld, list, mesh| {
+            uniform::uniform(surface, lines, k, weld, list, mesh)
+        },
         par: false,
     };
     tessellate_with(surface, options, mesh, &passes)
@@ -1570,9 +1572,9 @@ mod tests {
 
     #[test]
     fn the_fused_uniform_pass_is_the_general_path() {
-        let field = crate::surface::HeightField::mountains(
-            &crate::surface::MountainOptions::new(7, 5, 100.0),
-        )
+        let field = crate::surface::HeightField::mountains(&crate::surface::MountainOptions::new(
+            7, 5, 100.0,
+        ))
         .unwrap();
         let tile = crate::surface::TileGrid::new([0.0, 0.0], [500.0, 500.0])
             .unwrap()
@@ -1624,7 +1626,8 @@ mod tests {
             assert_eq!(e0, e1);
             let u = (0..=70).map(|a| a as f64 / 70.0).find(|&u| u > 0.5).unwrap();
             match e0 {
-                MeshError::SurfaceNotFinite { u: eu, v } | MeshError::OutsideF32 { u: eu, v, .. } => {
+                MeshError::SurfaceNotFinite { u: eu, v }
+                | MeshError::OutsideF32 { u: eu, v, .. } => {
                     assert_eq!((eu, v), (u, 0.0), "{e0:?}");
                     assert_eq!(bad.is_finite(), matches!(e0, MeshError::OutsideF32 { .. }));
                 }

@@ -155,8 +155,7 @@ fn blocks<'m>(nu: usize, nv: usize, list: bool, mesh: &'m mut Mesh) -> Vec<Block
     }
     let rows = band_rows(nv);
     let mut out = Vec::with_capacity(nu.div_ceil(rows));
-    let (mut p, mut n, mut t) =
-        (&mut mesh.positions[..], &mut mesh.normals[..], &mut mesh.uvs[..]);
+    let (mut p, mut n, mut t) = (&mut mesh.positions[..], &mut mesh.normals[..], &mut mesh.uvs[..]);
     let mut ix = &mut mesh.indices[..];
     let mut row0 = 0;
     while row0 < nu {
@@ -210,12 +209,7 @@ fn row_scan(points: &[f64], normals: &[f64]) -> (bool, [f64; 3], [f64; 3]) {
 }
 
 /// Sample, check, measure, convert and index one block.
-fn run<S: Surface + ?Sized>(
-    s: &S,
-    g: &Grid<'_>,
-    mut b: Block<'_>,
-    buf: &mut Buffers,
-) -> BlockScan {
+fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buffers) -> BlockScan {
     let (nu, nv) = (g.us.len(), g.vs.len());
     let cells = b.rows.min(nu - 1 - b.row0);
     let sampled = &g.us[b.row0..=b.row0 + cells];
@@ -307,9 +301,10 @@ fn finish(scans: Vec<BlockScan>, weld: bool) -> Result<Scan, MeshError> {
     }
     if weld {
         let eps = 1e-12 * magnitude.max(1.0);
-        let col_extent = col_lo.chunks_exact(3).zip(col_hi.chunks_exact(3)).map(|(l, h)| {
-            (0..3).map(|c| h[c] - l[c]).fold(0.0, f64::max)
-        });
+        let col_extent = col_lo
+            .chunks_exact(3)
+            .zip(col_hi.chunks_exact(3))
+            .map(|(l, h)| (0..3).map(|c| h[c] - l[c]).fold(0.0, f64::max));
         scan.collapsed =
             row_extent <= 4.0 * eps || col_extent.fold(f64::INFINITY, f64::min) <= 4.0 * eps;
     }
