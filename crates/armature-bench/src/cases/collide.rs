@@ -1,9 +1,10 @@
 //! Mesh collision against parry3d 0.31.1: [`MeshBvh`] against parry's
 //! `TriMesh` (its own BVH) on the same triangles.
 //!
-//! Two meshes from the tessellator, about 100 000 triangles each in a full
-//! run (about 4 000 in a quick one): a unit sphere (uniform 316 × 160) and a
-//! torus of radii 1 and 0.3 (uniform 320 × 160). Per mesh:
+//! Three meshes from the tessellator: a unit sphere (uniform 316 × 160) and
+//! a torus of radii 1 and 0.3 (uniform 320 × 160), about 100 000 triangles
+//! each, and `sphere-1m`, a unit sphere of 10⁶ triangles (uniform 1000 ×
+//! 500); in a quick run about 4 000, 4 000 and 8 000 triangles. Per mesh:
 //!
 //! * `ray`: rays from random points on a sphere of three times the mesh's
 //!   radius towards random points of its box (most hit, some miss), closest
@@ -18,7 +19,11 @@
 //!   per candidate (parry has no all-contacts query for a ball and a mesh).
 //! * `deepest`: the same spheres, deepest contact only: [`SphereContact::sphere_contact`](armature::collide::SphereContact::sphere_contact)
 //!   against `parry3d::query::contact(TriMesh, Ball)`.
-//! * `build`: [`MeshBvh::new`] against `TriMesh::new`, from the [`Mesh`].
+//! * `build sah`: [`MeshBvh::new`] (the binned-SAH build every query case
+//!   above uses) against `TriMesh::new`, from the [`Mesh`].
+//! * `build morton`: [`MeshBvh::with_build`] with [`BvhBuild::Morton`]
+//!   against `TriMesh::new`; and `ray morton`, `closest_point morton`, the
+//!   ray and closest-point cases on that tree, for what it costs per query.
 //!
 //! Before timing, every query's answers are checked to agree: hit or miss,
 //! `t`, distances and depths to [`COLLIDE_TOL`] relative (the libraries
@@ -26,7 +31,7 @@
 
 use crate::harness::{BenchError, Case, Config, Peer};
 use armature::collide::{Contact, PointQuery as _, Ray as ARay, RayCast as _, SphereContact as _};
-use armature::mesh::{tessellate, Mesh, MeshBvh, TessellationOptions};
+use armature::mesh::{tessellate, BvhBuild, Mesh, MeshBvh, TessellationOptions};
 use armature::rng::SplitMix64 as Rng;
 use glam::{DVec3, Vec3};
 use parry3d::bounding_volume::Aabb as PAabb;
@@ -50,6 +55,7 @@ fn pv(v: Vec3) -> PVec {
 }
 
 /// One mesh in both libraries.
+#[derive(Clone)]
 struct Scene {
     name: &'static str,
     mesh: Rc<Mesh>,
@@ -78,6 +84,14 @@ impl Scene {
             ours: Rc::new(ours),
             peer: Rc::new(peer),
         })
+    }
+
+    /// The same scene with our tree built by `how`.
+    fn with_build(mut self, how: BvhBuild) -> Result<Self, BenchError> {
+        let bvh = MeshBvh::with_build(&self.mesh, how)
+            .map_err(|e| BenchError::Setup(format!("collide/{}: {e}", self.name)))?;
+        self.ours = Rc::new(bvh);
+        Ok(self)
     }
 
     fn in_box(&self, rng: &mut Rng, grow: f32) -> Vec3 {
@@ -117,9 +131,11 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     let sphere = armature::surface::sphere(DVec3::ZERO, DVec3::Z, 1.0).map_err(s)?;
     let torus = armature::surface::torus(DVec3::ZERO, DVec3::Z, 1.0, 0.3).map_err(s)?;
     let (su, sv, tu, tv) = if cfg.quick { (64, 32, 64, 32) } else { (316, 160, 320, 160) };
+    let (bu, bv) = if cfg.quick { (90, 45) } else { (1000, 500) };
     let scenes = [
         Scene::new("sphere", surface_mesh(&sphere, su, sv)?)?,
         Scene::new("torus", surface_mesh(&torus, tu, tv)?)?,
+        Scene::new("sphere-1m", surface_mesh(&sphere, bu, bv)?)?,
     ];
     // Fewer queries than the curve cases: a query costs microseconds, not nanoseconds.
     let n = (cfg.n() / 50).max(100);
@@ -130,7 +146,15 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
         let spheres = spheres(sc, n);
         out.push(sphere_contacts(sc, &spheres)?);
         out.push(deepest(sc, &spheres)?);
-        out.push(build(sc));
+        out.push(build(sc, BvhBuild::Sah));
+        out.push(build(sc, BvhBuild::Morton));
+        let morton = sc.clone().with_build(BvhBuild::Morton)?;
+        let mut r = ray(&morton, n)?;
+        r.name = format!("collide/ray morton {}", sc.name);
+        out.push(r);
+        let mut c = closest_point(&morton, n)?;
+        c.name = format!("collide/closest_point morton {}", sc.name);
+        out.push(c);
     }
     Ok(out)
 }
@@ -171,7 +195,7 @@ fn ray(sc: &Scene, n: usize) -> Result<Case, BenchError> {
             (o, (target - o).normalize())
         })
         .collect();
-    let (mut hits, mut peer_wrong) = (0, 0);
+    let (mut hits, mut peer_wrong, mut ours_slipped) = (0, 0, 0);
     for (k, &(o, d)) in rays.iter().enumerate() {
         let a = sc.ours.cast_ray(ARay::new(o, d), f32::INFINITY);
         let b = sc.peer.cast_local_ray_and_get_normal(&Ray::new(pv(o), pv(d)), f32::MAX, false);
@@ -194,6 +218,14 @@ fn ray(sc: &Scene, n: usize) -> Result<Case, BenchError> {
             (Some(x), Some(y)) => (x - y).abs() <= COLLIDE_TOL * x.abs().max(1.0),
             _ => false,
         };
+        // Or it is the f32 Möller–Trumbore test's own answer over every
+        // triangle (the BVH prunes exactly), which on sliver triangles can
+        // slip through a shared edge: counted, and allowed as rarely as
+        // parry's misses.
+        if !ours_right && ours_t.is_some_and(|x| Some(x) == brute_ray_f32(&sc.mesh, o, d)) {
+            ours_slipped += 1;
+            continue;
+        }
         if !ours_right {
             return Err(disagree(
                 &name,
@@ -204,6 +236,11 @@ fn ray(sc: &Scene, n: usize) -> Result<Case, BenchError> {
             ));
         }
         peer_wrong += 1;
+    }
+    if ours_slipped * 100 > n {
+        return Err(BenchError::Setup(format!(
+            "{name}: armature slipped through an edge on {ours_slipped} of {n} rays"
+        )));
     }
     if peer_wrong * 100 > n {
         return Err(BenchError::Setup(format!(
@@ -238,7 +275,8 @@ fn ray(sc: &Scene, n: usize) -> Result<Case, BenchError> {
         measured: None,
         note: format!(
             "{} triangles, {hits}/{n} rays hit ({peer_wrong} where parry3d misses or hits \
-             farther than an f64 reference): MeshBvh::cast_ray(Ray(o, d), inf) (t, point, normal, \
+             farther than an f64 reference, {ours_slipped} where armature's f32 test slips \
+             through an edge to a farther triangle): MeshBvh::cast_ray(Ray(o, d), inf) (t, point, normal, \
              triangle, barycentrics) vs TriMesh::cast_local_ray_and_get_normal(ray, MAX, false)",
             sc.ours.triangle_count()
         ),
@@ -246,6 +284,40 @@ fn ray(sc: &Scene, n: usize) -> Result<Case, BenchError> {
         ours,
         peer: Some(Peer { name: PARRY, batch: peer }),
     })
+}
+
+/// The first hit over every triangle with the library's `f32`
+/// Möller–Trumbore test (edges inclusive; the same operations), as `f64`.
+fn brute_ray_f32(mesh: &Mesh, o: Vec3, d: Vec3) -> Option<f64> {
+    let mut best: Option<f32> = None;
+    for t in mesh.triangles() {
+        let [a, b, c] = t.map(|k| mesh.positions[k as usize]);
+        if (b - a).cross(c - a).try_normalize().is_none() {
+            continue;
+        }
+        let (e1, e2) = (b - a, c - a);
+        let p = d.cross(e2);
+        let det = e1.dot(p);
+        if det == 0.0 {
+            continue;
+        }
+        let inv = 1.0 / det;
+        let s = o - a;
+        let u = s.dot(p) * inv;
+        if !(0.0..=1.0).contains(&u) {
+            continue;
+        }
+        let q = s.cross(e1);
+        let v = d.dot(q) * inv;
+        if !(v >= 0.0 && u + v <= 1.0) {
+            continue;
+        }
+        let t = e2.dot(q) * inv;
+        if t.is_finite() && t >= 0.0 && best.is_none_or(|b| t < b) {
+            best = Some(t);
+        }
+    }
+    best.map(f64::from)
 }
 
 /// The first hit in `f64` over every triangle (no hierarchy, edges
@@ -473,21 +545,25 @@ fn deepest(sc: &Scene, spheres: &Rc<[(Vec3, f32)]>) -> Result<Case, BenchError> 
     })
 }
 
-fn build(sc: &Scene) -> Case {
+fn build(sc: &Scene, how: BvhBuild) -> Case {
     let m = sc.mesh.clone();
     let ours = Box::new(move || {
-        black_box(MeshBvh::new(black_box(&m)).ok());
+        black_box(MeshBvh::with_build(black_box(&m), how).ok());
     });
+    let (tag, call) = match how {
+        BvhBuild::Sah => ("sah", "MeshBvh::new(&mesh)"),
+        BvhBuild::Morton => ("morton", "MeshBvh::with_build(&mesh, BvhBuild::Morton)"),
+    };
     let m = sc.mesh.clone();
     let peer = Box::new(move || {
         black_box(peer_mesh(black_box(&m)).ok());
     });
     Case {
-        name: format!("collide/build {}", sc.name),
+        name: format!("collide/build {tag} {}", sc.name),
         flops: None,
         measured: None,
         note: format!(
-            "{} triangles, one build per evaluation: MeshBvh::new(&mesh) vs TriMesh::new \
+            "{} triangles, one build per evaluation: {call} vs TriMesh::new \
              (positions converted, Mesh::triangles decoded, on both sides)",
             sc.ours.triangle_count()
         ),

@@ -61,7 +61,7 @@ pub(crate) mod test_support {
     }
 }
 
-pub use bvh::MeshBvh;
+pub use bvh::{BvhBuild, MeshBvh};
 pub use lod::{
     geomorph, mesh_bytes, projected_error, switch_distance, Geomorph, LodChain, LodLevel,
     LodLevelReport, LodOptions, LodReport, LodSelector,

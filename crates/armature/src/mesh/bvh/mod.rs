@@ -19,6 +19,19 @@
 //! then appended after the left one: the nodes come out in the same
 //! depth-first order, so the tree is the same whatever the thread count.
 //!
+//! [`MeshBvh::with_build`] with [`BvhBuild::Morton`] builds the binary tree
+//! as a linear BVH instead, several times faster and with somewhat slower
+//! queries: each triangle's centroid gets a 63-bit Morton code (21 bits
+//! per axis over the centroid box), an LSD radix sort orders them (8 bits a
+//! pass, skipping the digits all codes share; ties keep the mesh's order),
+//! and each node splits its range where the highest bit in which its first
+//! and last codes differ changes, found by binary search (Lauterbach et
+//! al. 2009, "Fast BVH construction on GPUs"; Karras 2012, "Maximizing
+//! parallelism in the construction of BVHs, octrees and k-d trees"), in
+//! the middle where all its codes are equal, down to leaves of at most 4
+//! triangles; the boxes are gathered on the way back up. Large nodes build
+//! their halves on two threads, spliced as in the SAH build.
+//!
 //! The binary tree is then collapsed into a 4-wide one (Wald, Benthin and
 //! Boulos 2008, "Getting rid of packets: efficient SIMD single-ray traversal
 //! using multi-branching BVHs"): a 4-wide node takes a binary node's two
@@ -31,7 +44,13 @@
 //! queries visit the children nearest first and skip any whose entry
 //! parameter or distance is already beyond the best answer. The nodes are
 //! stored depth-first, and the triangles' corners are copied into leaf
-//! order, so a query walks memory that is mostly contiguous. Node boxes are
+//! order, so a query walks memory that is mostly contiguous. The
+//! closest-point and sphere queries test a leaf's triangles four at a
+//! time: the corners are gathered lane by lane into [`wide::f32x4`]s and
+//! the nearest point of each is found by computing every Voronoi region's
+//! answer and selecting the first that holds, with the operations of the
+//! scalar test in the same order, so the points, weights and distances are
+//! bit for bit those of a loop over the triangles. Node boxes are
 //! padded by a relative `2⁻²⁰` so that rays lying exactly in a box face,
 //! and rounding in the box tests, never lose a hit.
 //!
@@ -138,6 +157,20 @@ pub struct MeshBvh {
     triangles: Vec<[u32; 3]>,
 }
 
+/// How [`MeshBvh::with_build`] builds the binary tree that is then
+/// collapsed into the 4-wide one (see the [module docs](self)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum BvhBuild {
+    /// Top-down binned surface area heuristic ([`MeshBvh::new`]): the
+    /// faster queries.
+    #[default]
+    Sah,
+    /// Morton codes of the triangle centroids, radix-sorted and split at
+    /// their highest differing bit (a linear BVH): several times faster to
+    /// build, for meshes that are rebuilt often, at some cost per query.
+    Morton,
+}
+
 /// Bins per axis of the SAH sweep.
 const BINS: usize = 16;
 /// The most triangles in a leaf unless no split separates them.
@@ -163,6 +196,17 @@ impl MeshBvh {
     /// [`MeshError::IndexOverflow`] for more than `u32::MAX / 2` triangles
     /// (the node and triangle indices are 32-bit).
     pub fn new(mesh: &Mesh) -> Result<Self, MeshError> {
+        Self::with_build(mesh, BvhBuild::Sah)
+    }
+
+    /// [`MeshBvh::new`] with a choice of how the binary tree is built
+    /// ([`BvhBuild`]); the queries, their answers and the 4-wide layout are
+    /// the same for both, only the tree's shape (and so the query speed)
+    /// differs.
+    ///
+    /// # Errors
+    /// As [`MeshBvh::new`].
+    pub fn with_build(mesh: &Mesh, build: BvhBuild) -> Result<Self, MeshError> {
         check(mesh)?;
         let triangles = mesh.triangles();
         // At most 2n − 1 nodes over n triangles: every index below fits u32.
@@ -187,7 +231,16 @@ impl MeshBvh {
         let mut nodes = Vec::with_capacity(items.len() / 2 + 1);
         if !items.is_empty() {
             let bounds = Bounds::of(&items);
-            build(&mut nodes, &mut items, 0, 0, &bounds, &mut Vec::new());
+            match build {
+                BvhBuild::Sah => {
+                    sah(&mut nodes, &mut items, 0, 0, &bounds, &mut Vec::new());
+                }
+                BvhBuild::Morton => {
+                    let codes;
+                    (items, codes) = morton_order(&items, &bounds);
+                    morton(&mut nodes, &items, &codes, 0, 0);
+                }
+            }
         }
         let bounds = nodes.first().map(|n: &Node| Aabb { min: n.min, max: n.max });
         let nodes = widen(&nodes);
@@ -232,6 +285,23 @@ impl MeshBvh {
         self.bounds
     }
 
+    /// The corners of the `n` (1 to 4) triangles from `first` in leaf
+    /// order, lane by lane (`[corner][axis]`); lanes past `n` repeat the
+    /// last triangle.
+    #[inline(always)]
+    fn gather(&self, first: usize, n: usize) -> [[f32x4; 3]; 3] {
+        let mut t = [[[0f32; 4]; 3]; 3];
+        for l in 0..4 {
+            let c = self.corners[first + l.min(n - 1)];
+            for (k, v) in c.iter().enumerate() {
+                t[k][0][l] = v.x;
+                t[k][1][l] = v.y;
+                t[k][2][l] = v.z;
+            }
+        }
+        t.map(|c| c.map(f32x4::new))
+    }
+
     fn ray_hit(&self, slot: usize, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> RayHit {
         let n = face_normal(self.corners[slot]);
         let front_face = n.dot(dir) < 0.0;
@@ -262,17 +332,29 @@ impl MeshBvh {
         let (mut child, mut count) = (0u32, 0u32);
         loop {
             if count > 0 {
-                let first = child as usize;
-                for slot in first..first + count as usize {
-                    let [a, b, c] = self.corners[slot];
-                    let (q, w) = closest_on_triangle(p, a, b, c);
-                    let d2 = (p - q).length_squared();
-                    let id = self.ids[slot];
-                    if d2 < best_d2 || (d2 == best_d2 && id < best_id) {
-                        best = Some((slot, q, w, d2));
-                        best_d2 = d2;
-                        best_id = id;
+                let end = (child + count) as usize;
+                let mut first = child as usize;
+                while first < end {
+                    let n = (end - first).min(4);
+                    let (q, w) = closest_on_triangles(&ps, &self.gather(first, n));
+                    let d = [ps[0] - q[0], ps[1] - q[1], ps[2] - q[2]];
+                    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    let mut mask = d2.simd_le(f32x4::splat(best_d2)).to_bitmask() & ((1 << n) - 1);
+                    if mask != 0 {
+                        let (q, w, d2) = (lanes(q), lanes(w), d2.to_array());
+                        while mask != 0 {
+                            let l = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            let (slot, d2) = (first + l, d2[l]);
+                            let id = self.ids[slot];
+                            if d2 < best_d2 || (d2 == best_d2 && id < best_id) {
+                                best = Some((slot, q[l], w[l], d2));
+                                best_d2 = d2;
+                                best_id = id;
+                            }
+                        }
                     }
+                    first += n;
                 }
             } else {
                 let w = &self.nodes[child as usize];
@@ -338,20 +420,30 @@ impl MeshBvh {
         }
         // A slightly generous bound for the boxes; the exact test is per triangle.
         let bound = f32x4::splat(radius * radius * SLACK);
+        let r4 = f32x4::splat(radius);
         let ps = [f32x4::splat(center.x), f32x4::splat(center.y), f32x4::splat(center.z)];
         let mut stack: [Entry; WIDE_STACK] = [(0, 0, 0.0); WIDE_STACK];
         let mut sp = 0usize;
         let (mut child, mut count) = (0u32, 0u32);
         loop {
             if count > 0 {
-                let first = child as usize;
-                for slot in first..first + count as usize {
-                    let [a, b, c] = self.corners[slot];
-                    let (q, w) = closest_on_triangle(center, a, b, c);
-                    let dist = (center - q).length();
-                    if dist < radius {
-                        out.push(self.contact(slot, center, radius, (q, w), dist));
+                let end = (child + count) as usize;
+                let mut first = child as usize;
+                while first < end {
+                    let n = (end - first).min(4);
+                    let (q, w) = closest_on_triangles(&ps, &self.gather(first, n));
+                    let d = [ps[0] - q[0], ps[1] - q[1], ps[2] - q[2]];
+                    let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                    let mut mask = dist.simd_lt(r4).to_bitmask() & ((1 << n) - 1);
+                    if mask != 0 {
+                        let (q, w, dist) = (lanes(q), lanes(w), dist.to_array());
+                        while mask != 0 {
+                            let l = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            out.push(self.contact(first + l, center, radius, (q[l], w[l]), dist[l]));
+                        }
                     }
+                    first += n;
                 }
             } else {
                 let w = &self.nodes[child as usize];
@@ -445,6 +537,7 @@ impl RayCast for MeshBvh {
             near: [side(0, false), side(1, false), side(2, false)],
             far: [side(0, true), side(1, true), side(2, true)],
         };
+        let ds = [f32x4::splat(dir.x), f32x4::splat(dir.y), f32x4::splat(dir.z)];
         // (slot in leaf order, t, u, v)
         let mut best: Option<(usize, f32, f32, f32)> = None;
         let mut best_t = max_t;
@@ -454,17 +547,28 @@ impl RayCast for MeshBvh {
         let (mut child, mut count) = (0u32, 0u32);
         loop {
             if count > 0 {
-                let first = child as usize;
-                for slot in first..first + count as usize {
-                    let [a, b, c] = self.corners[slot];
-                    if let Some((t, u, v)) = ray_triangle(origin, dir, a, b, c) {
-                        let id = self.ids[slot];
-                        if t >= 0.0 && (t < best_t || (t == best_t && id < best_id)) {
-                            best = Some((slot, t, u, v));
-                            best_t = t;
-                            best_id = id;
+                let end = (child + count) as usize;
+                let mut first = child as usize;
+                while first < end {
+                    let n = (end - first).min(4);
+                    let (t, u, v, hit) = ray_triangles(&r.o, &ds, &self.gather(first, n));
+                    let near = t.simd_ge(f32x4::ZERO) & t.simd_le(f32x4::splat(best_t));
+                    let mut mask = hit & near.to_bitmask() & ((1 << n) - 1);
+                    if mask != 0 {
+                        let (t, u, v) = (t.to_array(), u.to_array(), v.to_array());
+                        while mask != 0 {
+                            let l = mask.trailing_zeros() as usize;
+                            mask &= mask - 1;
+                            let (slot, t) = (first + l, t[l]);
+                            let id = self.ids[slot];
+                            if t < best_t || (t == best_t && id < best_id) {
+                                best = Some((slot, t, u[l], v[l]));
+                                best_t = t;
+                                best_id = id;
+                            }
                         }
                     }
+                    first += n;
                 }
             } else {
                 let w = &self.nodes[child as usize];
@@ -678,7 +782,7 @@ const PARALLEL: usize = 8192;
 /// and are reordered into it; `bounds` are theirs) and return its node
 /// index. The nodes are appended to `nodes` depth-first, so the result
 /// does not depend on how many threads build it.
-fn build(
+fn sah(
     nodes: &mut Vec<Node>,
     items: &mut [Item],
     offset: usize,
@@ -687,15 +791,9 @@ fn build(
     scratch: &mut Vec<Bin>,
 ) -> usize {
     let Bounds { min, max, cmin, cmax } = *bounds;
-    let pad = min.abs().max(max.abs()).max_element() * PAD + f32::MIN_POSITIVE;
     let me = nodes.len();
     let n = items.len();
-    nodes.push(Node {
-        min: Vec3::from(min - pad),
-        max: Vec3::from(max + pad),
-        index: index(offset),
-        count: index(n),
-    });
+    nodes.push(padded(min, max, offset, n));
     if n == 1 || depth >= MAX_DEPTH {
         return me;
     }
@@ -725,6 +823,137 @@ fn build(
     me
 }
 
+/// A leaf node over items `offset .. offset + n` with the box `min ..
+/// max` padded by [`PAD`] (relative to its largest coordinate).
+fn padded(min: Vec3A, max: Vec3A, offset: usize, n: usize) -> Node {
+    let pad = min.abs().max(max.abs()).max_element() * PAD + f32::MIN_POSITIVE;
+    Node {
+        min: Vec3::from(min - pad),
+        max: Vec3::from(max + pad),
+        index: index(offset),
+        count: index(n),
+    }
+}
+
+/// Bits of each axis in a Morton code (63 bits in all).
+const MORTON_BITS: u32 = 21;
+/// The most triangles in a leaf of the Morton build.
+const MORTON_LEAF: usize = 4;
+
+/// Spread the low 21 bits of `x` to every third bit of the result.
+fn spread(x: u32) -> u64 {
+    let mut x = u64::from(x) & 0x1f_ffff;
+    x = (x | x << 32) & 0x001f_0000_0000_ffff;
+    x = (x | x << 16) & 0x001f_0000_ff00_00ff;
+    x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+    x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+    (x | x << 2) & 0x1249_2492_4924_9249
+}
+
+/// The items sorted by the Morton code of their centroids on a
+/// `2²¹`-cell grid over the centroid box, with their codes in a second
+/// array in the same order (ties keep the mesh's triangle order, so the
+/// order is deterministic). An LSD radix sort, 8 bits a pass, skipping
+/// the digits that all codes share.
+fn morton_order(items: &[Item], bounds: &Bounds) -> (Vec<Item>, Vec<u64>) {
+    let top = ((1u32 << MORTON_BITS) - 1) as f32;
+    let extent = bounds.cmax - bounds.cmin;
+    let scale = Vec3A::select(extent.cmpgt(Vec3A::ZERO), top / extent, Vec3A::ZERO);
+    let cell = glam::UVec3::splat((1 << MORTON_BITS) - 1);
+    let code = |it: &Item| {
+        // `as` saturates, and maps NaN to 0.
+        let k = ((it.centroid2() - bounds.cmin) * scale).as_uvec3().min(cell);
+        spread(k.x) | spread(k.y) << 1 | spread(k.z) << 2
+    };
+    let mut keys: Vec<(u64, u32)> =
+        items.iter().enumerate().map(|(i, it)| (code(it), index(i))).collect();
+    let mut hist = [[0usize; 256]; 8];
+    for &(c, _) in &keys {
+        for (d, h) in hist.iter_mut().enumerate() {
+            h[(c >> (8 * d)) as usize & 255] += 1;
+        }
+    }
+    let mut tmp = vec![(0u64, 0u32); keys.len()];
+    for (d, h) in hist.iter_mut().enumerate() {
+        if h.contains(&keys.len()) {
+            continue;
+        }
+        let mut sum = 0;
+        for c in h.iter_mut() {
+            (*c, sum) = (sum, sum + *c);
+        }
+        for &k in &keys {
+            let b = &mut h[(k.0 >> (8 * d)) as usize & 255];
+            tmp[*b] = k;
+            *b += 1;
+        }
+        std::mem::swap(&mut keys, &mut tmp);
+    }
+    keys.iter().map(|&(c, i)| (items[i as usize], c)).unzip()
+}
+
+/// Build the subtree of the Morton build over `items` (sorted by
+/// [`morton_order`], starting at `offset` in leaf order) and return its
+/// node index and unpadded box. Each node splits its range where the
+/// highest bit in which its first and last codes differ changes (Lauterbach
+/// et al. 2009, "Fast BVH construction on GPUs"; Karras 2012, "Maximizing
+/// parallelism in the construction of BVHs, octrees and k-d trees"), or in
+/// the middle where all codes are equal; the boxes are gathered on the way
+/// back up. Depth-first like [`sah`], and with the `rayon` feature the two
+/// halves of a large node are built on two threads, the same array either
+/// way.
+fn morton(
+    nodes: &mut Vec<Node>,
+    items: &[Item],
+    codes: &[u64],
+    offset: usize,
+    depth: usize,
+) -> (usize, Vec3A, Vec3A) {
+    let me = nodes.len();
+    let n = items.len();
+    if n <= MORTON_LEAF || depth >= MAX_DEPTH {
+        let (mut min, mut max) = (Vec3A::INFINITY, Vec3A::NEG_INFINITY);
+        for it in items {
+            min = min.min(it.min);
+            max = max.max(it.max);
+        }
+        nodes.push(padded(min, max, offset, n));
+        return (me, min, max);
+    }
+    let (first, last) = (codes[0], codes[n - 1]);
+    let mid = if first == last {
+        n / 2
+    } else {
+        let bit = 1u64 << (63 - (first ^ last).leading_zeros());
+        codes.partition_point(|c| c & bit == 0)
+    };
+    nodes.push(EMPTY_NODE);
+    let (left, right) = items.split_at(mid);
+    let (lc, rc) = codes.split_at(mid);
+    #[cfg(feature = "rayon")]
+    let ((_, lmin, lmax), (r, rmin, rmax)) = if n >= PARALLEL {
+        let mut rn = Vec::with_capacity(right.len() / 2 + 1);
+        let (l, (_, rmin, rmax)) = rayon::join(
+            || morton(nodes, left, lc, offset, depth + 1),
+            || morton(&mut rn, right, rc, offset + mid, depth + 1),
+        );
+        (l, (splice(nodes, rn), rmin, rmax))
+    } else {
+        let l = morton(nodes, left, lc, offset, depth + 1);
+        (l, morton(nodes, right, rc, offset + mid, depth + 1))
+    };
+    #[cfg(not(feature = "rayon"))]
+    let ((_, lmin, lmax), (r, rmin, rmax)) = {
+        let l = morton(nodes, left, lc, offset, depth + 1);
+        (l, morton(nodes, right, rc, offset + mid, depth + 1))
+    };
+    let (min, max) = (lmin.min(rmin), lmax.max(rmax));
+    nodes[me] = Node { index: index(r), count: 0, ..padded(min, max, offset, n) };
+    (me, min, max)
+}
+
+const EMPTY_NODE: Node = Node { min: Vec3::ZERO, index: 0, max: Vec3::ZERO, count: 0 };
+
 /// The two children of a node: the left one appended first, then the right
 /// one, whose index is returned. With the `rayon` feature, large nodes build
 /// their two subtrees at once.
@@ -744,21 +973,29 @@ fn build_children(
         // the serial build gives.
         let mut rn = Vec::with_capacity(right.len() / 2 + 1);
         rayon::join(
-            || build(nodes, left, offset, depth, lb, scratch),
-            || build(&mut rn, right, offset + mid, depth, rb, &mut Vec::new()),
+            || sah(nodes, left, offset, depth, lb, scratch),
+            || sah(&mut rn, right, offset + mid, depth, rb, &mut Vec::new()),
         );
-        let base = nodes.len();
-        let shift = index(base);
-        nodes.extend(rn.into_iter().map(|mut n| {
-            if n.count == 0 {
-                n.index += shift;
-            }
-            n
-        }));
-        return base;
+        return splice(nodes, rn);
     }
-    build(nodes, left, offset, depth, lb, scratch);
-    build(nodes, right, offset + mid, depth, rb, scratch)
+    sah(nodes, left, offset, depth, lb, scratch);
+    sah(nodes, right, offset + mid, depth, rb, scratch)
+}
+
+/// Append a subtree built into its own array (`right`, root first) after
+/// `nodes`, shifting its inner nodes' child indices, and return the index
+/// of its root: the array the serial, depth-first build gives.
+#[cfg(feature = "rayon")]
+fn splice(nodes: &mut Vec<Node>, right: Vec<Node>) -> usize {
+    let base = nodes.len();
+    let shift = index(base);
+    nodes.extend(right.into_iter().map(|mut n| {
+        if n.count == 0 {
+            n.index += shift;
+        }
+        n
+    }));
+    base
 }
 
 /// Reorder `items` so that those where `left` holds come first (in place,
@@ -1012,10 +1249,49 @@ fn widen_node(bin: &[Node], b: usize, out: &mut Vec<Wide>) -> usize {
     me
 }
 
+/// `ray_triangle` on four triangles at once (`t[corner][axis]`, lane by
+/// lane), with the same operations in the same order on each lane: the
+/// crossings' `(t, u, v)` and the mask of the lanes where the scalar test
+/// gives `Some`, so each hit is bit for bit the scalar one.
+#[inline(always)]
+fn ray_triangles(
+    o: &[f32x4; 3],
+    d: &[f32x4; 3],
+    t: &[[f32x4; 3]; 3],
+) -> (f32x4, f32x4, f32x4, u32) {
+    let sub = |u: &[f32x4; 3], v: &[f32x4; 3]| [u[0] - v[0], u[1] - v[1], u[2] - v[2]];
+    let dot = |u: &[f32x4; 3], v: &[f32x4; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    // As `Vec3::cross`.
+    let cross = |u: &[f32x4; 3], v: &[f32x4; 3]| {
+        [u[1] * v[2] - v[1] * u[2], u[2] * v[0] - v[2] * u[0], u[0] * v[1] - v[0] * u[1]]
+    };
+    let [a, b, c] = t;
+    let (zero, one) = (f32x4::ZERO, f32x4::ONE);
+    let e1 = sub(b, a);
+    let e2 = sub(c, a);
+    let p = cross(d, &e2);
+    let det = dot(&e1, &p);
+    let inv = one / det;
+    let s = sub(o, a);
+    let u = dot(&s, &p) * inv;
+    let q = cross(&s, &e1);
+    let v = dot(d, &q) * inv;
+    let t = dot(&e2, &q) * inv;
+    let hit = det.simd_ne(zero)
+        & u.simd_ge(zero)
+        & u.simd_le(one)
+        & v.simd_ge(zero)
+        & (u + v).simd_le(one)
+        & t.abs().simd_lt(f32x4::splat(f32::INFINITY));
+    (t, u, v, hit.to_bitmask())
+}
+
 /// Möller–Trumbore: `(t, u, v)` of the ray's crossing of the triangle's
 /// plane when it lies in the triangle (edges inclusive); `None` when it
-/// does not or the ray is parallel to the plane. `t` may be negative.
-#[inline(always)]
+/// does not or the ray is parallel to the plane. `t` may be negative. The
+/// queries run it four triangles at a time (`ray_triangles`); this scalar
+/// form is the brute-force reference of the tests.
+#[cfg(test)]
 fn ray_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<(f32, f32, f32)> {
     let e1 = b - a;
     let e2 = c - a;
@@ -1041,8 +1317,10 @@ fn ray_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<(f32, f32
 
 /// The point of triangle `abc` nearest to `p`, and its barycentric weights
 /// (Ericson, *Real-Time Collision Detection*, 5.1.5: Voronoi regions of
-/// the corners, then the edges, then the face).
-#[inline(always)]
+/// the corners, then the edges, then the face). The queries run it four
+/// triangles at a time (`closest_on_triangles`); this scalar form is the
+/// brute-force reference of the tests.
+#[cfg(test)]
 fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> (Vec3, Vec3) {
     let ab = b - a;
     let ac = c - a;
@@ -1083,6 +1361,71 @@ fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> (Vec3, Vec3) {
     let v = vb * denom;
     let w = vc * denom;
     (a + ab * v + ac * w, Vec3::new(1.0 - v - w, v, w))
+}
+
+/// `closest_on_triangle` on four triangles at once (`t[corner][axis]`,
+/// lane by lane): the same operations in the same order on each lane, every
+/// region's answer computed and the first region that holds (in the scalar
+/// test's order) selected, so each lane's point and weights are bit for bit
+/// those of the scalar test (no fused multiply-adds, IEEE division and
+/// square root on both sides).
+#[inline(always)]
+fn closest_on_triangles(p: &[f32x4; 3], t: &[[f32x4; 3]; 3]) -> ([f32x4; 3], [f32x4; 3]) {
+    let sub = |u: &[f32x4; 3], v: &[f32x4; 3]| [u[0] - v[0], u[1] - v[1], u[2] - v[2]];
+    let dot = |u: &[f32x4; 3], v: &[f32x4; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    // `o + e·s` per axis, as `Vec3 + Vec3 * f32`.
+    let along = |o: &[f32x4; 3], e: &[f32x4; 3], s: f32x4| {
+        [o[0] + e[0] * s, o[1] + e[1] * s, o[2] + e[2] * s]
+    };
+    let [a, b, c] = t;
+    let (zero, one) = (f32x4::ZERO, f32x4::ONE);
+    let ab = sub(b, a);
+    let ac = sub(c, a);
+    let ap = sub(p, a);
+    let d1 = dot(&ab, &ap);
+    let d2 = dot(&ac, &ap);
+    let bp = sub(p, b);
+    let d3 = dot(&ab, &bp);
+    let d4 = dot(&ac, &bp);
+    let vc = d1 * d4 - d3 * d2;
+    let cp = sub(p, c);
+    let d5 = dot(&ab, &cp);
+    let d6 = dot(&ac, &cp);
+    let vb = d5 * d2 - d1 * d6;
+    let va = d3 * d6 - d5 * d4;
+    let (e43, e56) = (d4 - d3, d5 - d6);
+    // The face, then the regions from last to first, each overriding.
+    let denom = one / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    let face = along(a, &ab, v);
+    let mut q = [face[0] + ac[0] * w, face[1] + ac[1] * w, face[2] + ac[2] * w];
+    let mut bw = [one - v - w, v, w];
+    let mut pick = |m: f32x4, qr: [f32x4; 3], br: [f32x4; 3]| {
+        for k in 0..3 {
+            q[k] = m.select(qr[k], q[k]);
+            bw[k] = m.select(br[k], bw[k]);
+        }
+    };
+    let w_bc = e43 / (e43 + e56);
+    let in_bc = va.simd_le(zero) & e43.simd_ge(zero) & e56.simd_ge(zero);
+    pick(in_bc, along(b, &sub(c, b), w_bc), [zero, one - w_bc, w_bc]);
+    let w_ac = d2 / (d2 - d6);
+    let in_ac = vb.simd_le(zero) & d2.simd_ge(zero) & d6.simd_le(zero);
+    pick(in_ac, along(a, &ac, w_ac), [one - w_ac, zero, w_ac]);
+    pick(d6.simd_ge(zero) & d5.simd_le(d6), *c, [zero, zero, one]);
+    let v_ab = d1 / (d1 - d3);
+    let in_ab = vc.simd_le(zero) & d1.simd_ge(zero) & d3.simd_le(zero);
+    pick(in_ab, along(a, &ab, v_ab), [one - v_ab, v_ab, zero]);
+    pick(d3.simd_ge(zero) & d4.simd_le(d3), *b, [zero, one, zero]);
+    pick(d1.simd_le(zero) & d2.simd_le(zero), *a, [one, zero, zero]);
+    (q, bw)
+}
+
+/// Four lanes of a `[axis]` vector as `Vec3`s.
+#[inline(always)]
+fn lanes(v: [f32x4; 3]) -> [Vec3; 4] {
+    let [x, y, z] = v.map(f32x4::to_array);
+    [0, 1, 2, 3].map(|l| Vec3::new(x[l], y[l], z[l]))
 }
 
 /// The checks [`MeshBvh::new`] needs: finite positions and valid indices

@@ -88,14 +88,28 @@ fn meshes() -> Vec<(&'static str, Mesh, Vec3)> {
     ]
 }
 
+/// Both builds.
+const BUILDS: [BvhBuild; 2] = [BvhBuild::Sah, BvhBuild::Morton];
+
+/// [`meshes`] with each built both ways.
+fn built() -> Vec<(String, Mesh, Vec3, MeshBvh)> {
+    let mut out = Vec::new();
+    for (name, mesh, off) in meshes() {
+        for build in BUILDS {
+            let bvh = MeshBvh::with_build(&mesh, build).unwrap();
+            out.push((format!("{name} ({build:?})"), mesh.clone(), off, bvh));
+        }
+    }
+    out
+}
+
 fn rel_eq(a: f32, b: f32, tol: f32) -> bool {
     (a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0)
 }
 
 #[test]
 fn rays_agree_with_brute_force() {
-    for (name, mesh, off) in meshes() {
-        let bvh = MeshBvh::new(&mesh).unwrap();
+    for (name, mesh, off, bvh) in built() {
         let tris = brute::tris(&bvh);
         let mut rng = Rng::new(1);
         let (mut hits, mut misses) = (0, 0);
@@ -136,8 +150,7 @@ fn rays_agree_with_brute_force() {
 
 #[test]
 fn closest_points_agree_with_brute_force() {
-    for (name, mesh, off) in meshes() {
-        let bvh = MeshBvh::new(&mesh).unwrap();
+    for (name, mesh, off, bvh) in built() {
         let tris = brute::tris(&bvh);
         let mut rng = Rng::new(2);
         for k in 0..1500 {
@@ -157,8 +170,7 @@ fn closest_points_agree_with_brute_force() {
 
 #[test]
 fn spheres_agree_with_brute_force() {
-    for (name, mesh, off) in meshes() {
-        let bvh = MeshBvh::new(&mesh).unwrap();
+    for (name, mesh, off, bvh) in built() {
         let tris = brute::tris(&bvh);
         let mut rng = Rng::new(3);
         let mut touched = 0;
@@ -514,11 +526,76 @@ fn tree_does_not_depend_on_threads() {
     let mesh = soup(3 * PARALLEL, 21);
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let four = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap();
-    let a = one.install(|| MeshBvh::new(&mesh).unwrap());
-    let b = four.install(|| MeshBvh::new(&mesh).unwrap());
-    assert!(a.node_count() > 1000);
+    for build in BUILDS {
+        let a = one.install(|| MeshBvh::with_build(&mesh, build).unwrap());
+        let b = four.install(|| MeshBvh::with_build(&mesh, build).unwrap());
+        assert!(a.node_count() > 1000);
+        assert!(a == b, "{build:?}");
+        check_tree(&a);
+    }
+}
+
+/// The Morton build: deterministic, shallow, and its leaves small, also
+/// for coincident centroids (all codes equal) and a flat mesh (a zero
+/// centroid extent on one axis).
+#[test]
+fn morton_tree_is_well_formed() {
+    let mesh = soup(5000, 13);
+    let a = MeshBvh::with_build(&mesh, BvhBuild::Morton).unwrap();
+    let b = MeshBvh::with_build(&mesh, BvhBuild::Morton).unwrap();
     assert!(a == b);
-    check_tree(&a);
+    assert!(check_tree(&a) < 20);
+    assert!(a.nodes.iter().all(|n| n.count.iter().all(|&c| c as usize <= MORTON_LEAF)));
+    // The same triangles, in another order than the SAH build's.
+    let sah = MeshBvh::new(&mesh).unwrap();
+    assert_eq!(brute::tris(&a), brute::tris(&sah));
+    assert_ne!(a.ids, sah.ids);
+    let mut m = Mesh::new();
+    for k in 0..100u32 {
+        m.positions.extend([Vec3::ZERO, Vec3::X, Vec3::Y]);
+        m.indices.extend([3 * k, 3 * k + 1, 3 * k + 2]);
+    }
+    let bvh = MeshBvh::with_build(&m, BvhBuild::Morton).unwrap();
+    check_tree(&bvh);
+    assert!(bvh.nodes.iter().all(|n| n.count.iter().all(|&c| c as usize <= MORTON_LEAF)));
+    assert_eq!(bvh.sphere_contacts(Vec3::new(0.2, 0.2, 0.1), 0.2).len(), 100);
+    let mut flat = soup(400, 5);
+    for p in &mut flat.positions {
+        p.z = 0.0;
+    }
+    let bvh = MeshBvh::with_build(&flat, BvhBuild::Morton).unwrap();
+    check_tree(&bvh);
+    let tris = brute::tris(&bvh);
+    assert!(tris.len() > 300);
+    let p = Vec3::new(0.3, 0.2, 1.0);
+    assert_eq!(bvh.closest_point(p).unwrap().distance, brute::closest(&tris, p).unwrap().0);
+}
+
+/// The radix sort orders by code, ties in the original order.
+#[test]
+fn morton_order_sorts_stably() {
+    let mut rng = Rng::new(77);
+    let items: Vec<Item> = (0..3000)
+        .map(|k| {
+            // Few distinct centroids, so many equal codes.
+            let c = Vec3A::from((rng.vec(0.0, 4.0) * 2.0).floor() * 0.5);
+            Item { min: c, max: c, triangle: k }
+        })
+        .collect();
+    let (sorted, codes) = morton_order(&items, &Bounds::of(&items));
+    assert_eq!(sorted.len(), items.len());
+    assert!(codes.windows(2).all(|w| w[0] <= w[1]));
+    for (w, c) in sorted.windows(2).zip(codes.windows(2)) {
+        if c[0] == c[1] {
+            assert!(w[0].triangle < w[1].triangle);
+            assert_eq!(w[0].min, w[1].min);
+        }
+    }
+    let mut ids: Vec<u32> = sorted.iter().map(|it| it.triangle).collect();
+    ids.sort_unstable();
+    assert!(ids.iter().enumerate().all(|(k, &i)| k as u32 == i));
+    assert_eq!(spread(0x1f_ffff), 0x1249_2492_4924_9249);
+    assert_eq!(spread(0b101), 0b1_000_001);
 }
 
 /// Every query against brute force, exactly (the same per-triangle
@@ -526,8 +603,14 @@ fn tree_does_not_depend_on_threads() {
 /// random rays (some along axes, so with zero direction components),
 /// `rays`, random points and spheres, all around `lo .. hi`.
 fn agree_exactly(name: &str, mesh: &Mesh, rays: &[(Vec3, Vec3)], seed: u64) {
-    let bvh = MeshBvh::new(mesh).unwrap();
-    check_tree(&bvh);
+    for build in BUILDS {
+        let bvh = MeshBvh::with_build(mesh, build).unwrap();
+        agree_exactly_with(&format!("{name} ({build:?})"), mesh, &bvh, rays, seed);
+    }
+}
+
+fn agree_exactly_with(name: &str, mesh: &Mesh, bvh: &MeshBvh, rays: &[(Vec3, Vec3)], seed: u64) {
+    check_tree(bvh);
     let tris = brute::tris(&bvh);
     let b = bvh.bounds().unwrap();
     let (lo, hi) = (b.min - (b.max - b.min) * 0.5 - 0.1, b.max + (b.max - b.min) * 0.5 + 0.1);
@@ -605,8 +688,9 @@ fn agree_exactly(name: &str, mesh: &Mesh, rays: &[(Vec3, Vec3)], seed: u64) {
 /// component), across the box.
 fn face_rays(mesh: &Mesh) -> Vec<(Vec3, Vec3)> {
     let bvh = MeshBvh::new(mesh).unwrap();
+    let morton = MeshBvh::with_build(mesh, BvhBuild::Morton).unwrap();
     let mut boxes: Vec<(Vec3, Vec3)> = Vec::new();
-    for w in &bvh.nodes {
+    for w in bvh.nodes.iter().zip(&morton.nodes).flat_map(|(a, b)| [a, b]) {
         for l in 0..4 {
             let (min, max) = lane_box(w, l);
             if min.x <= max.x {
