@@ -440,7 +440,13 @@ impl MeshBvh {
                         while mask != 0 {
                             let l = mask.trailing_zeros() as usize;
                             mask &= mask - 1;
-                            out.push(self.contact(first + l, center, radius, (q[l], w[l]), dist[l]));
+                            out.push(self.contact(
+                                first + l,
+                                center,
+                                radius,
+                                (q[l], w[l]),
+                                dist[l],
+                            ));
                         }
                     }
                     first += n;
