@@ -876,7 +876,7 @@ fn morton_order(items: &[Item], bounds: &Bounds) -> (Vec<Item>, Vec<u64>) {
     let mut hist = [[0usize; 256]; 8];
     for &(c, _) in &keys {
         for (d, h) in hist.iter_mut().enumerate() {
-            h[(c >> (8 * d)) as usize & 255] += 1;
+            h[usize::from(c.to_le_bytes()[d])] += 1;
         }
     }
     let mut tmp = vec![(0u64, 0u32); keys.len()];
@@ -889,7 +889,7 @@ fn morton_order(items: &[Item], bounds: &Bounds) -> (Vec<Item>, Vec<u64>) {
             (*c, sum) = (sum, sum + *c);
         }
         for &k in &keys {
-            let b = &mut h[(k.0 >> (8 * d)) as usize & 255];
+            let b = &mut h[usize::from(k.0.to_le_bytes()[d])];
             tmp[*b] = k;
             *b += 1;
         }

@@ -611,7 +611,7 @@ fn agree_exactly(name: &str, mesh: &Mesh, rays: &[(Vec3, Vec3)], seed: u64) {
 
 fn agree_exactly_with(name: &str, mesh: &Mesh, bvh: &MeshBvh, rays: &[(Vec3, Vec3)], seed: u64) {
     check_tree(bvh);
-    let tris = brute::tris(&bvh);
+    let tris = brute::tris(bvh);
     let b = bvh.bounds().unwrap();
     let (lo, hi) = (b.min - (b.max - b.min) * 0.5 - 0.1, b.max + (b.max - b.min) * 0.5 + 0.1);
     let mut rng = Rng::new(seed);
