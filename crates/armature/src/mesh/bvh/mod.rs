@@ -61,7 +61,7 @@
 //! about 100 000 triangles, and ours is 2.2–2.3× faster per ray, 1.7× per
 //! closest point, 1.5× per sphere-contacts query, 33–43× for the deepest
 //! contact, and builds 0.7–1.3× as fast with the SAH and 3.2–7.5× as fast
-//! with [`BvhBuild::Morton`] (measured on 4 000 to 8 000 triangles),
+//! with [`BvhBuild::Morton`] (2.1–3.0× at 10⁵ and 10⁶ triangles),
 //! depending on the load (the measured medians, on a busy 2-core machine:
 //! `crates/armature-bench/README.md`).
 //!
