@@ -21,7 +21,7 @@ use super::{band, band_rows, tex, BandBuffers, MeasureLines};
 use crate::error::MeshError;
 use crate::mesh::{Mesh, Topology};
 use crate::surface::{Closure, Surface};
-use glam::{DVec3, Vec2, Vec3};
+use glam::{DVec3, Vec2};
 
 /// Whether the fused pass applies: every grid node is its own vertex
 /// unless a row or column collapses to a point, which the pass detects
@@ -55,9 +55,10 @@ struct Block<'m> {
 enum Out<'m> {
     /// Its share of arrays sized for the whole grid (blocks written in
     /// parallel); `indices` empty unless the topology is a triangle list.
+    #[cfg(feature = "rayon")]
     Slices {
-        positions: &'m mut [Vec3],
-        normals: &'m mut [Vec3],
+        positions: &'m mut [glam::Vec3],
+        normals: &'m mut [glam::Vec3],
         uvs: &'m mut [Vec2],
         indices: &'m mut [u32],
     },
@@ -67,15 +68,20 @@ enum Out<'m> {
 }
 
 impl Out<'_> {
-    /// Row `r` of the block (node row `row0 + r`), at texture `u` coordinate `tu`.
-    fn row(&mut self, r: usize, points: &[DVec3], normals: &[DVec3], tu: f32, tex_v: &[f32]) {
+    /// The block's next row (in order), at texture `u` coordinate `tu`.
+    fn row(&mut self, points: &[DVec3], normals: &[DVec3], tu: f32, tex_v: &[f32]) {
         let uv = |&tv: &f32| Vec2::new(tu, tv);
         match self {
+            #[cfg(feature = "rayon")]
             Out::Slices { positions, normals: no, uvs, .. } => {
-                let at = r * points.len();
-                let (po, no, to) = (&mut positions[at..], &mut no[at..], &mut uvs[at..]);
+                // Write the first row of each slice, and keep the rest.
+                let n = points.len();
+                let (po, pr) = std::mem::take(positions).split_at_mut(n);
+                let (nn, nr) = std::mem::take(no).split_at_mut(n);
+                let (to, tr) = std::mem::take(uvs).split_at_mut(n);
+                (*positions, *no, *uvs) = (pr, nr, tr);
                 po.iter_mut().zip(points).for_each(|(o, p)| *o = p.as_vec3());
-                no.iter_mut().zip(normals).for_each(|(o, n)| *o = n.as_vec3());
+                nn.iter_mut().zip(normals).for_each(|(o, n)| *o = n.as_vec3());
                 to.iter_mut().zip(tex_v).for_each(|(o, tv)| *o = uv(tv));
             }
             Out::Append { mesh, .. } => {
@@ -95,6 +101,7 @@ impl Out<'_> {
         )]
         let offset = ((row0 + a) * nv) as u32;
         match self {
+            #[cfg(feature = "rayon")]
             Out::Slices { indices, .. } if !indices.is_empty() => {
                 let out = &mut indices[a * template.len()..(a + 1) * template.len()];
                 out.iter_mut().zip(template).for_each(|(o, &i)| *o = i + offset);
@@ -143,12 +150,13 @@ struct Grid<'a> {
     cells: Vec<u32>,
 }
 
+#[cfg(feature = "rayon")]
 /// Size `mesh` for the grid and split its arrays into blocks of
 /// [`band_rows`] node rows.
 fn blocks<'m>(nu: usize, nv: usize, list: bool, mesh: &'m mut Mesh) -> Vec<Block<'m>> {
     mesh.clear();
-    mesh.positions.resize(nu * nv, Vec3::ZERO);
-    mesh.normals.resize(nu * nv, Vec3::ZERO);
+    mesh.positions.resize(nu * nv, glam::Vec3::ZERO);
+    mesh.normals.resize(nu * nv, glam::Vec3::ZERO);
     mesh.uvs.resize(nu * nv, Vec2::ZERO);
     if list {
         mesh.indices.resize((nu - 1) * (nv - 1) * 6, 0);
@@ -184,6 +192,7 @@ const LANES: usize = 12;
 
 /// Over a row of points and normals as flat coordinates: whether all are
 /// finite, and the points' box (per coordinate minimum and maximum).
+#[expect(clippy::eq_op, reason = "`x - x` is the finiteness test")]
 fn row_scan(points: &[f64], normals: &[f64]) -> (bool, [f64; 3], [f64; 3]) {
     // `x - x` is 0 for a finite `x` and NaN otherwise; a NaN survives the sums.
     let mut fin = [0.0; LANES];
@@ -243,7 +252,7 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
             });
             return out;
         }
-        b.out.row(r, row, nrow, g.tex_u[b.row0 + r], &g.tex_v);
+        b.out.row(row, nrow, g.tex_u[b.row0 + r], &g.tex_v);
         if g.weld {
             out.row_extent = out.row_extent.min((0..3).map(|c| hi[c] - lo[c]).fold(0.0, f64::max));
             let (cl, ch) = (&mut out.col_lo[..], &mut out.col_hi[..]);
@@ -257,7 +266,10 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
         let bands: Vec<(usize, usize)> = if g.stride == 1 {
             vec![(0, cells)]
         } else {
-            (0..cells).filter(|r| (b.row0 + r) % g.stride == 0).map(|r| (r, r + 1)).collect()
+            (0..cells)
+                .filter(|r| (b.row0 + r).is_multiple_of(g.stride))
+                .map(|r| (r, r + 1))
+                .collect()
         };
         for rows in bands {
             let (w, e) = band(s, sampled, g.vs, &buf.points, &lines, rows, &mut buf.band, None);
