@@ -315,6 +315,13 @@ impl<P: ControlPoint> NurbsCurve<P> {
     #[must_use]
     pub fn point(&self, u: f64) -> P {
         let u = self.knots.clamp_param(u);
+        let (a, b) = self.domain();
+        if (u == a || u == b) && self.knots.is_clamped() {
+            // A clamped curve interpolates its end control points (The NURBS
+            // Book P3.4 / P4.3): exactly, as A2.2's divisions give them and
+            // the stored reciprocals need not.
+            return self.finish(self.points[if u == a { 0 } else { self.points.len() - 1 }]);
+        }
         let span = span_of(&self.knots, u);
         self.point_in_span::<Plain>(span, u)
     }
