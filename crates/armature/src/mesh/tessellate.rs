@@ -530,17 +530,15 @@ fn tessellate_with<S: Surface + ?Sized>(
     let mut measured_cells = ((us.len() - 1) * (vs.len() - 1)) as u64;
     let (max_deviation, converged) = match options.tolerance {
         None => {
-            if stride == 0 {
-                measured_cells = 0;
-                (f64::NAN, true)
-            } else {
-                let (deviation, evaluations) = (passes.measure)(&us, &vs, &grid, stride);
+            let mut deviation = 0.0;
+            if stride > 0 {
+                let evaluations;
+                (deviation, evaluations) = (passes.measure)(&us, &vs, &grid, stride);
                 spent += evaluations;
-                measured_cells = measured_bands(us.len() - 1, vs.len(), stride)
-                    .map(|(a0, a1)| ((a1 - a0) * (vs.len() - 1)) as u64)
-                    .sum();
-                (deviation, true)
             }
+            let report;
+            (report, measured_cells) = uniform_report(us.len(), vs.len(), stride, deviation);
+            (report, true)
         }
         Some(tol) => {
             check_resolution(tol, &grid)?;
@@ -589,6 +587,18 @@ fn tessellate_with<S: Surface + ?Sized>(
     })
 }
 
+/// The deviation report of a uniform grid of `nu × nv` nodes measured on
+/// every `stride`-th cell row ([`measured_bands`]) with the largest
+/// `deviation` found: `(max_deviation, measured_cells)`, NaN and 0 when
+/// nothing was measured (`stride` 0).
+fn uniform_report(nu: usize, nv: usize, stride: usize, deviation: f64) -> (f64, u64) {
+    if stride == 0 {
+        return (f64::NAN, 0);
+    }
+    let cells = measured_bands(nu - 1, nv, stride).map(|(a0, a1)| ((a1 - a0) * (nv - 1)) as u64);
+    (deviation, cells.sum())
+}
+
 /// The [`Tessellation`] of a uniform grid whose nodes are its vertices,
 /// after [`uniform::uniform`] wrote the vertex arrays (and a triangle
 /// list's indices) into `mesh`: the strips or fans of other topologies.
@@ -601,7 +611,10 @@ fn plain_uniform(
     mesh: &mut Mesh,
 ) -> Tessellation {
     let (nu, nv) = (us.len(), vs.len());
-    #[expect(clippy::cast_possible_truncation, reason = "nu · nv ≤ u32::MAX, checked by `uniform`")]
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "nu · nv ≤ u32::MAX, admitted by `Budget::admit`"
+    )]
     let vertex_map: Vec<u32> = (0..(nu * nv) as u32).collect();
     match options.topology {
         Topology::TriangleStrip(form) => {
@@ -611,15 +624,13 @@ fn plain_uniform(
         Topology::TriangleFan => *mesh = mesh.to_triangle_fans(),
         Topology::TriangleList => {}
     }
-    let measured_cells = measured_bands(nu - 1, nv, stride.max(1))
-        .map(|(a0, a1)| ((a1 - a0) * (nv - 1)) as u64)
-        .sum();
+    let (max_deviation, measured_cells) = uniform_report(nu, nv, stride, scan.deviation);
     Tessellation {
         us,
         vs,
         vertex_map,
-        max_deviation: if stride == 0 { f64::NAN } else { scan.deviation },
-        measured_cells: if stride == 0 { 0 } else { measured_cells },
+        max_deviation,
+        measured_cells,
         tolerance: None,
         converged: true,
         evaluations: scan.evaluations,

@@ -286,6 +286,27 @@ impl MeshBvh {
         self.bounds
     }
 
+    /// The groups `(first, n)` of at most four triangles that the leaf
+    /// `(child, count)` is tested in.
+    #[inline(always)]
+    fn groups(child: u32, count: u32) -> impl Iterator<Item = (usize, usize)> {
+        let end = (child + count) as usize;
+        (child as usize..end).step_by(4).map(move |first| (first, (end - first).min(4)))
+    }
+
+    /// The nearest points `q` of the group `(first, n)` to `ps`, their
+    /// barycentrics `w` and squared distances.
+    #[inline(always)]
+    fn closest_in(
+        &self,
+        ps: &[f32x4; 3],
+        (first, n): (usize, usize),
+    ) -> ([f32x4; 3], [f32x4; 3], f32x4) {
+        let (q, w) = closest_on_triangles(ps, &self.gather(first, n));
+        let d = [ps[0] - q[0], ps[1] - q[1], ps[2] - q[2]];
+        (q, w, d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    }
+
     /// The corners of the `n` (1 to 4) triangles from `first` in leaf
     /// order, lane by lane (`[corner][axis]`); lanes past `n` repeat the
     /// last triangle.
@@ -333,13 +354,8 @@ impl MeshBvh {
         let (mut child, mut count) = (0u32, 0u32);
         loop {
             if count > 0 {
-                let end = (child + count) as usize;
-                let mut first = child as usize;
-                while first < end {
-                    let n = (end - first).min(4);
-                    let (q, w) = closest_on_triangles(&ps, &self.gather(first, n));
-                    let d = [ps[0] - q[0], ps[1] - q[1], ps[2] - q[2]];
-                    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                for (first, n) in Self::groups(child, count) {
+                    let (q, w, d2) = self.closest_in(&ps, (first, n));
                     let mut mask = d2.simd_le(f32x4::splat(best_d2)).to_bitmask() & ((1 << n) - 1);
                     if mask != 0 {
                         let (q, w, d2) = (lanes(q), lanes(w), d2.to_array());
@@ -355,7 +371,6 @@ impl MeshBvh {
                             }
                         }
                     }
-                    first += n;
                 }
             } else {
                 let w = &self.nodes[child as usize];
@@ -428,13 +443,9 @@ impl MeshBvh {
         let (mut child, mut count) = (0u32, 0u32);
         loop {
             if count > 0 {
-                let end = (child + count) as usize;
-                let mut first = child as usize;
-                while first < end {
-                    let n = (end - first).min(4);
-                    let (q, w) = closest_on_triangles(&ps, &self.gather(first, n));
-                    let d = [ps[0] - q[0], ps[1] - q[1], ps[2] - q[2]];
-                    let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                for (first, n) in Self::groups(child, count) {
+                    let (q, w, d2) = self.closest_in(&ps, (first, n));
+                    let dist = d2.sqrt();
                     let mut mask = dist.simd_lt(r4).to_bitmask() & ((1 << n) - 1);
                     if mask != 0 {
                         let (q, w, dist) = (lanes(q), lanes(w), dist.to_array());
@@ -450,7 +461,6 @@ impl MeshBvh {
                             ));
                         }
                     }
-                    first += n;
                 }
             } else {
                 let w = &self.nodes[child as usize];
@@ -554,10 +564,7 @@ impl RayCast for MeshBvh {
         let (mut child, mut count) = (0u32, 0u32);
         loop {
             if count > 0 {
-                let end = (child + count) as usize;
-                let mut first = child as usize;
-                while first < end {
-                    let n = (end - first).min(4);
+                for (first, n) in Self::groups(child, count) {
                     let (t, u, v, hit) = ray_triangles(&r.o, &ds, &self.gather(first, n));
                     let near = t.simd_ge(f32x4::ZERO) & t.simd_le(f32x4::splat(best_t));
                     let mut mask = hit & near.to_bitmask() & ((1 << n) - 1);
@@ -575,7 +582,6 @@ impl RayCast for MeshBvh {
                             }
                         }
                     }
-                    first += n;
                 }
             } else {
                 let w = &self.nodes[child as usize];

@@ -19,7 +19,7 @@
 
 use super::{band, band_rows, tex, BandBuffers, MeasureLines};
 use crate::error::MeshError;
-use crate::mesh::{Mesh, Topology};
+use crate::mesh::Mesh;
 use crate::surface::{Closure, Surface};
 use glam::{DVec3, Vec2};
 
@@ -97,7 +97,7 @@ impl Out<'_> {
     fn cells(&mut self, a: usize, row0: usize, nv: usize, template: &[u32]) {
         #[expect(
             clippy::cast_possible_truncation,
-            reason = "node indices are below nu · nv, a u32 (checked by `grid`)"
+            reason = "node indices are below nu · nv ≤ u32::MAX (see `grid`)"
         )]
         let offset = ((row0 + a) * nv) as u32;
         match self {
@@ -323,22 +323,19 @@ fn finish(scans: Vec<BlockScan>, weld: bool) -> Result<Scan, MeshError> {
     Ok(scan)
 }
 
-/// The shared inputs of the blocks, after checking that node indices fit
-/// `u32`.
+/// The shared inputs of the blocks. The node count is at most `u32::MAX`
+/// (`Budget::admit` refuses larger grids before they are sampled), so node
+/// indices fit `u32`.
 fn grid<'a, S: Surface + ?Sized>(
     s: &S,
     us: &'a [f64],
     vs: &'a [f64],
     stride: usize,
     weld: bool,
-) -> Result<Grid<'a>, MeshError> {
-    let nodes = us.len() * vs.len();
-    if u32::try_from(nodes).is_err() {
-        return Err(MeshError::IndexOverflow { what: "vertices", count: nodes as u64 });
-    }
+) -> Grid<'a> {
     let dom = s.domain();
     let (du, dv) = (dom.u.1 - dom.u.0, dom.v.1 - dom.v.0);
-    Ok(Grid {
+    Grid {
         us,
         vs,
         stride,
@@ -352,7 +349,7 @@ fn grid<'a, S: Surface + ?Sized>(
                 [r0 + c, r1 + c, r0 + c + 1, r0 + c + 1, r1 + c, r1 + c + 1]
             })
             .collect(),
-    })
+    }
 }
 
 /// The fused pass on this thread: the deviation on every `stride`-th cell
@@ -366,7 +363,7 @@ pub(super) fn uniform<S: Surface + ?Sized>(
     list: bool,
     mesh: &mut Mesh,
 ) -> Result<Scan, MeshError> {
-    let g = grid(s, us, vs, stride, weld)?;
+    let g = grid(s, us, vs, stride, weld);
     let mut buf = Buffers::default();
     let mut scans = Vec::new();
     let (nu, nv) = (us.len(), vs.len());
@@ -389,7 +386,6 @@ pub(super) fn uniform<S: Surface + ?Sized>(
         }
         row0 += own;
     }
-    finish_mesh(mesh, list);
     finish(scans, weld)
 }
 
@@ -405,19 +401,12 @@ pub(super) fn par_uniform<S: Surface + Sync + ?Sized>(
     mesh: &mut Mesh,
 ) -> Result<Scan, MeshError> {
     use rayon::prelude::*;
-    let g = grid(s, us, vs, stride, weld)?;
+    let g = grid(s, us, vs, stride, weld);
     let scans: Vec<BlockScan> = blocks(us.len(), vs.len(), list, mesh)
         .into_par_iter()
         .map_init(Buffers::default, |buf, b| run(s, &g, b, buf))
         .collect();
-    finish_mesh(mesh, list);
     finish(scans, weld)
-}
-
-fn finish_mesh(mesh: &mut Mesh, list: bool) {
-    if list {
-        mesh.topology = Topology::TriangleList;
-    }
 }
 
 #[cfg(test)]
