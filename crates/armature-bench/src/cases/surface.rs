@@ -43,6 +43,13 @@
 //!   4 × 4 patch (128) and the 4 row sums (32), the projection (a division
 //!   and 3 products): **224**, the "about 220 flops per rational bicubic
 //!   point" usually quoted for a rational bicubic.
+//! * A batch point ([`NurbsSurface::points_into`], Bézier patches): the
+//!   two buckets and local parameters (2 × 4), two Bernstein rows without
+//!   binomials (`1 − t`, two powers of each, two products: 2 × 7), the 16
+//!   homogeneous terms and 4 row sums as above (160), the projection (4):
+//!   **186**. Building the patches (a `4 × 4 × 4` product each way, 1024
+//!   flops a patch, 64 patches) adds about 6.5 flops a point at 10⁴
+//!   points and 0.07 at 10⁶, not counted.
 //! * Point and partials: two `d1` bases (78), two sums per patch term (256),
 //!   three row sums (96), the quotient rule (22): **452**; the unit normal of
 //!   `Surface::normal` (`unit_cross`: two lengths, the cross product, its
@@ -58,7 +65,7 @@
 use crate::fixtures::{random_params, regular_params, SurfaceData};
 use crate::harness::{check_agree, BenchError, Case, Config, Peer};
 use armature::surface::{NurbsSurface, Partials, Surface};
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use nalgebra::{Point3, Vector3};
 use std::hint::black_box;
 use std::rc::Rc;
@@ -77,6 +84,7 @@ pub const QUICK_GRID: usize = 50;
 
 /// Flops per evaluation, counted as in the module docs.
 const FLOPS_POINT: f64 = 224.0;
+const FLOPS_POINTS_INTO: f64 = 186.0;
 const FLOPS_PARTIALS: f64 = 452.0;
 const FLOPS_NORMAL: f64 = 486.0;
 const FLOPS_GRID_POINT: f64 = 36.0;
@@ -126,6 +134,7 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     };
     Ok(vec![
         point(&inputs)?,
+        points_into(&inputs)?,
         partials(&inputs)?,
         normal(&inputs)?,
         grid(&inputs, GridPeer::PointsOnly)?,
@@ -185,6 +194,47 @@ fn point(inp: &Inputs) -> Result<Case, BenchError> {
         ours,
         peer: Some(Peer { name: CURVO, batch: peer }),
         flops: Some(FLOPS_POINT),
+        measured: None,
+    })
+}
+
+/// A batch of `S(u, v)`: `NurbsSurface::points_into` (Bézier patches)
+/// against the same curvo `SurfaceEvaluator::point_at` loop as [`point`].
+fn points_into(inp: &Inputs) -> Result<Case, BenchError> {
+    let name = "surface/points_into random-uv".to_owned();
+    let uv2: Rc<[DVec2]> = inp.uv.iter().map(|&(u, v)| DVec2::new(u, v)).collect();
+    let mut ours_pts = vec![DVec3::ZERO; uv2.len()];
+    inp.ours.points_into(&uv2, &mut ours_pts);
+    let ours_pts: Vec<[f64; 3]> = ours_pts.into_iter().map(a3).collect();
+    let mut ev = inp.peer.evaluator();
+    let peer_pts: Vec<[f64; 3]> = inp.uv.iter().map(|&(u, v)| p3(&ev.point_at(u, v))).collect();
+    check_agree(&name, "points", &us_of(&inp.uv), &ours_pts, &peer_pts)?;
+
+    let n = uv2.len();
+    let s = inp.ours.clone();
+    let mut out = vec![DVec3::ZERO; n];
+    let ours = Box::new(move || {
+        black_box(&*s).points_into(black_box(&uv2), &mut out);
+        black_box(&mut out);
+    });
+    let (c, uv) = (inp.peer.clone(), inp.uv.clone());
+    let mut out = vec![Point3::origin(); n];
+    let peer = Box::new(move || {
+        let mut ev = black_box(&*c).evaluator();
+        for (o, &(u, v)) in out.iter_mut().zip(black_box(&*uv)) {
+            *o = ev.point_at(u, v);
+        }
+        black_box(&mut out);
+    });
+    Ok(Case {
+        name,
+        note: "NurbsSurface::points_into(uv, out) (its Bézier patches built inside the timing) \
+               vs curvo SurfaceEvaluator::point_at(u, v) per pair"
+            .into(),
+        evals: n,
+        ours,
+        peer: Some(Peer { name: CURVO, batch: peer }),
+        flops: Some(FLOPS_POINTS_INTO),
         measured: None,
     })
 }

@@ -44,4 +44,5 @@ pub use conic::{arc, circle, ellipse, elliptical_arc};
 pub use knots::{DistinctKnots, KnotVector};
 pub use nearest::ClosestPoint;
 pub use nurbs::{CurveWorkspace, NurbsCurve, NurbsCurve2, NurbsCurve3};
+pub(crate) use segment::extraction_operator;
 pub(crate) use span_table::{span_of, SpanTable};

@@ -22,6 +22,7 @@
 
 use crate::math::Vector;
 use crate::simd::Madd;
+use glam::DVec4;
 
 /// Span `s` of a curve of degree `W - 1` as a Bézier segment.
 #[derive(Clone, Copy)]
@@ -45,37 +46,7 @@ impl<H: Vector, const W: usize> Segment<H, W> {
         let p = W - 1;
         let (a, b) = (k[s], k[s + 1]);
         let local: [H; W] = pts[s - p..=s].try_into().expect("slice of length W");
-        // The knots u_{s-p+1} ..= u_{s+p}; `win[p - 1 + i]` is u_{s+i}.
-        let win = &k[s + 1 - p..=s + p];
-        // Level r of the triangle, row j (r <= j <= p) blends point j - 1 and
-        // j of level r - 1 with α = (t − u_{s−p+j}) / (u_{s+1+j−r} − u_{s−p+j})
-        // (eq. 5.10). Both α for t = u_s and t = u_{s+1}, computed once.
-        let mut alpha_a = [[0.0; W]; W];
-        let mut alpha_b = [[0.0; W]; W];
-        for r in 1..W {
-            for j in r..W {
-                let lo = win[j - 1];
-                let hi = win[p + j - r];
-                // Divisions, not a reciprocal: at a clamped end `hi` is
-                // `u_{s+1}`, and α is then exactly 1.
-                alpha_a[r][j] = (a - lo) / (hi - lo);
-                alpha_b[r][j] = (b - lo) / (hi - lo);
-            }
-        }
-        let mut out = [H::ZERO; W];
-        for (i, o) in out.iter_mut().enumerate() {
-            // b_i = f(u_{s+1}^i, u_s^{p-i}): the blossom is symmetric, so
-            // the i values u_{s+1} come first.
-            let mut d = local;
-            for r in 1..W {
-                let alpha = if r <= i { &alpha_b[r] } else { &alpha_a[r] };
-                for j in (r..W).rev() {
-                    d[j] = d[j - 1] * (1.0 - alpha[j]) + d[j] * alpha[j];
-                }
-            }
-            *o = d[p];
-        }
-        Self { b: out, start: a, end: b, inv_len: 1.0 / (b - a) }
+        Self { b: blossoms(k, local, s), start: a, end: b, inv_len: 1.0 / (b - a) }
     }
 
     /// A segment that no parameter reaches (for an empty span).
@@ -105,6 +76,61 @@ impl<H: Vector, const W: usize> Segment<H, W> {
         }
         h
     }
+}
+
+/// The Bézier control points `b_i = f(u_{s+1}^i, u_s^{p-i})` of the
+/// non-empty span `s` of degree `W - 1` with knots `k`, from the span's
+/// `W` control points `local` (`P_{s-p} ..= P_s`): de Boor triangles
+/// (The NURBS Book eq. 5.10), every coefficient in `[0, 1]`.
+#[inline(always)]
+fn blossoms<H: Vector, const W: usize>(k: &[f64], local: [H; W], s: usize) -> [H; W] {
+    let p = W - 1;
+    let (a, b) = (k[s], k[s + 1]);
+    // The knots u_{s-p+1} ..= u_{s+p}; `win[p - 1 + i]` is u_{s+i}.
+    let win = &k[s + 1 - p..=s + p];
+    // Level r of the triangle, row j (r <= j <= p) blends point j - 1 and
+    // j of level r - 1 with α = (t − u_{s−p+j}) / (u_{s+1+j−r} − u_{s−p+j})
+    // (eq. 5.10). Both α for t = u_s and t = u_{s+1}, computed once.
+    let mut alpha_a = [[0.0; W]; W];
+    let mut alpha_b = [[0.0; W]; W];
+    for r in 1..W {
+        for j in r..W {
+            let lo = win[j - 1];
+            let hi = win[p + j - r];
+            // Divisions, not a reciprocal: at a clamped end `hi` is
+            // `u_{s+1}`, and α is then exactly 1.
+            alpha_a[r][j] = (a - lo) / (hi - lo);
+            alpha_b[r][j] = (b - lo) / (hi - lo);
+        }
+    }
+    let mut out = [H::ZERO; W];
+    for (i, o) in out.iter_mut().enumerate() {
+        // b_i = f(u_{s+1}^i, u_s^{p-i}): the blossom is symmetric, so
+        // the i values u_{s+1} come first.
+        let mut d = local;
+        for r in 1..W {
+            let alpha = if r <= i { &alpha_b[r] } else { &alpha_a[r] };
+            for j in (r..W).rev() {
+                d[j] = d[j - 1] * (1.0 - alpha[j]) + d[j] * alpha[j];
+            }
+        }
+        *o = d[p];
+    }
+    out
+}
+
+/// The extraction operator of the non-empty span `s` of degree `W - 1`
+/// (`W <= 4`) with knots `k` (Borden, Scott, Evans & Hughes 2011): the
+/// matrix `C` with `b_i = Σ_j C[i][j] P_{s-p+j}` for the Bézier control
+/// points of [`blossoms`]. Its entries are non-negative and its rows sum
+/// to one (up to rounding): each `b_i` is a convex combination. It is the
+/// triangle of [`blossoms`] run on the unit vectors, so one `DVec4` lane
+/// per column.
+pub(crate) fn extraction_operator<const W: usize>(k: &[f64], s: usize) -> [[f64; W]; W] {
+    const AXES: [DVec4; 4] = [DVec4::X, DVec4::Y, DVec4::Z, DVec4::W];
+    assert!(W <= 4, "extraction_operator: degree {} above 3", W - 1);
+    let b = blossoms::<DVec4, W>(k, std::array::from_fn(|j| AXES[j]), s);
+    std::array::from_fn(|i| std::array::from_fn(|j| b[i][j]))
 }
 
 #[cfg(test)]

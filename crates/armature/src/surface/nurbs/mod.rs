@@ -21,6 +21,7 @@ use crate::error::SurfaceError;
 use crate::limits::Limits;
 use glam::{DVec3, DVec4};
 
+mod batch;
 mod eval;
 mod grid;
 mod ops;
