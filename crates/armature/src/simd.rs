@@ -5,7 +5,8 @@
 //! AVX2 and FMA (four lanes, and `a·b + c` in one rounding), which the
 //! default build cannot use. The evaluators that dominate tessellation and
 //! sampling — NURBS surface grids ([`NurbsSurface::sample_grid`],
-//! [`NurbsSurface::sample_points_grid`]) and curve batches
+//! [`NurbsSurface::sample_points_grid`]), scattered surface batches
+//! ([`NurbsSurface::points_into`]) and curve batches
 //! ([`NurbsCurve::points_into`]) — therefore detect at run time what the
 //! processor offers and run one of two builds of the same code:
 //!
@@ -48,6 +49,7 @@
 //! [`NurbsSurface::sample_grid`]: crate::surface::NurbsSurface::sample_grid
 //! [`NurbsSurface::sample_points_grid`]: crate::surface::NurbsSurface::sample_points_grid
 //! [`NurbsCurve::points_into`]: crate::curve::NurbsCurve::points_into
+//! [`NurbsSurface::points_into`]: crate::surface::NurbsSurface::points_into
 
 use std::cell::Cell;
 use std::sync::OnceLock;
