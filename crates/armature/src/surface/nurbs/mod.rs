@@ -2,10 +2,10 @@
 //!
 //! Control points `P_{i,j}` run along u with `i` and along v with `j`
 //! (`control_points[i][j]`), stored homogeneous `(w·P, w)` row-major by `i`.
-
 //!
 //! Method names follow the curves' and the [`Surface`] trait's: `point`,
-//! `partials`, `derivatives` at one parameter pair; `sample_points_grid` and
+//! `partials`, `derivatives` at one parameter pair; `points_into` for many
+//! scattered pairs; `sample_points_grid` and
 //! `sample_grid` (points and normals) over a grid, `par_` for the rayon
 //! versions; plain nouns borrow what is stored (`homogeneous_points`,
 //! `knots_u`), `to_*` returns a computed copy (`to_control_points`,
@@ -13,7 +13,8 @@
 //!
 //! The type, its constructors and accessors live here; evaluation in
 //! `eval.rs` (point, partials, derivatives, the [`Surface`] impl), grid
-//! evaluation in `grid.rs`, and the exact operations (iso-curves,
+//! evaluation in `grid.rs`, scattered batches by Bézier patches in
+//! `batch.rs`, and the exact operations (iso-curves,
 //! knot insertion, transposition, transformation) in `ops.rs`.
 
 use crate::curve::{KnotVector, SpanTable};
