@@ -17,8 +17,9 @@
 //! The patches cost `(p + 1)(q + 1)(p + q + 2)` homogeneous multiply–adds
 //! each and `(p + 1)(q + 1)` homogeneous points of memory, so
 //! [`NurbsSurface::points_into`] builds them only for a batch of at least
-//! [`PER_PATCH`] points per patch (its memory then stays below the batch's
-//! own) and evaluates shorter batches point by point.
+//! [`PER_PATCH`] points per span rectangle, empty ones included (their
+//! memory, 32 bytes a point for bicubic patches, then stays below the
+//! batch's own 40) and evaluates shorter batches point by point.
 
 use super::NurbsSurface;
 use crate::curve::{extraction_operator, with_width, KnotVector};
@@ -288,13 +289,14 @@ impl NurbsSurface {
     /// the domain, as in [`NurbsSurface::point`].
     ///
     /// For degrees up to 3 in each direction and a batch of at least 16
-    /// points per knot-span rectangle, the surface is first cut into its
+    /// points per knot-span rectangle (empty ones counted), the surface is first cut into its
     /// rational Bézier patches (The NURBS Book §5.3 / A5.7; the extraction
     /// operators of Borden, Scott, Evans & Hughes 2011), and every point is
     /// the Bernstein sum of its patch: no basis triangle and no division but
     /// the projection, with fused multiply–adds under AVX2 + FMA (see
     /// [`crate::simd`]). The patches take `(p + 1)(q + 1)` homogeneous
-    /// points each, less memory than the batch itself. Other batches and
+    /// points each, less memory than the batch's parameters and points
+    /// (32 bytes a point for bicubic patches, against 40). Other batches and
     /// degrees are evaluated point by point with [`NurbsSurface::point`].
     ///
     /// The points may differ from [`NurbsSurface::point`] by rounding: each
@@ -330,13 +332,11 @@ impl NurbsSurface {
         simd::dispatch(Points { s: self, uv, out });
     }
 
-    /// The number of non-empty knot-span rectangles.
+    /// The number of knot-span rectangles, empty ones included: the
+    /// patches a batch stores.
     fn patch_count(&self) -> usize {
-        let nonempty = |kv: &KnotVector| {
-            let (k, p) = (kv.knots(), kv.degree());
-            (p..kv.num_control_points()).filter(|&s| k[s] < k[s + 1]).count()
-        };
-        nonempty(&self.ku) * nonempty(&self.kv)
+        let spans = |kv: &KnotVector| kv.num_control_points() - kv.degree();
+        spans(&self.ku) * spans(&self.kv)
     }
 
     /// [`NurbsSurface::points_into`] point by point.
