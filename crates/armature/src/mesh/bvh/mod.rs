@@ -50,9 +50,7 @@
 //! the nearest point of each is found by computing every Voronoi region's
 //! answer and selecting the first that holds, with the operations of the
 //! scalar test in the same order, so the points, weights and distances are
-//! bit for bit those of a loop over the triangles; a group is skipped
-//! first when the boxes of its four triangles, grown by the root box's
-//! padding, all lie beyond the sphere or the best distance so far. Node boxes are
+//! bit for bit those of a loop over the triangles. Node boxes are
 //! padded by a relative `2⁻²⁰` so that rays lying exactly in a box face,
 //! and rounding in the box tests, never lose a hit.
 //!
@@ -297,35 +295,16 @@ impl MeshBvh {
     }
 
     /// The nearest points `q` of the group `(first, n)` to `ps`, their
-    /// barycentrics `w` and squared distances, or `None` when no
-    /// triangle's box (grown by `pad`) is within the squared distance
-    /// `bound` of `ps` (`triangle_box_d2`), so that no lane can be.
+    /// barycentrics `w` and squared distances.
     #[inline(always)]
     fn closest_in(
         &self,
         ps: &[f32x4; 3],
         (first, n): (usize, usize),
-        pad: f32x4,
-        bound: f32,
-    ) -> Option<([f32x4; 3], [f32x4; 3], f32x4)> {
-        let t = self.gather(first, n);
-        if triangle_box_d2(ps, &t, pad).simd_le(f32x4::splat(bound)).to_bitmask() & ((1 << n) - 1)
-            == 0
-        {
-            return None;
-        }
-        let (q, w) = closest_on_triangles(ps, &t);
+    ) -> ([f32x4; 3], [f32x4; 3], f32x4) {
+        let (q, w) = closest_on_triangles(ps, &self.gather(first, n));
         let d = [ps[0] - q[0], ps[1] - q[1], ps[2] - q[2]];
-        Some((q, w, d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
-    }
-
-    /// The absolute margin of the triangle box tests: the root box's
-    /// [`PAD`], which is at least every node's, so a triangle box grown by
-    /// it bounds the triangle's computed nearest points as the node boxes
-    /// do.
-    fn box_pad(&self) -> f32x4 {
-        let b = self.bounds.unwrap_or(Aabb { min: Vec3::ZERO, max: Vec3::ZERO });
-        f32x4::splat(b.min.abs().max(b.max.abs()).max_element() * PAD + f32::MIN_POSITIVE)
+        (q, w, d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
     }
 
     /// The corners of the `n` (1 to 4) triangles from `first` in leaf
@@ -367,7 +346,6 @@ impl MeshBvh {
             return None;
         }
         let ps = [f32x4::splat(p.x), f32x4::splat(p.y), f32x4::splat(p.z)];
-        let pad = self.box_pad();
         let mut best: Option<(usize, Vec3, Vec3, f32)> = None;
         let mut best_d2 = bound;
         let mut best_id = u32::MAX;
@@ -377,10 +355,7 @@ impl MeshBvh {
         loop {
             if count > 0 {
                 for (first, n) in Self::groups(child, count) {
-                    let Some((q, w, d2)) = self.closest_in(&ps, (first, n), pad, best_d2 * SLACK)
-                    else {
-                        continue;
-                    };
+                    let (q, w, d2) = self.closest_in(&ps, (first, n));
                     let mut mask = d2.simd_le(f32x4::splat(best_d2)).to_bitmask() & ((1 << n) - 1);
                     if mask != 0 {
                         let (q, w, d2) = (lanes(q), lanes(w), d2.to_array());
@@ -460,8 +435,7 @@ impl MeshBvh {
             return;
         }
         // A slightly generous bound for the boxes; the exact test is per triangle.
-        let bound = radius * radius * SLACK;
-        let pad = self.box_pad();
+        let bound = f32x4::splat(radius * radius * SLACK);
         let r4 = f32x4::splat(radius);
         let ps = [f32x4::splat(center.x), f32x4::splat(center.y), f32x4::splat(center.z)];
         let mut stack: [Entry; WIDE_STACK] = [(0, 0, 0.0); WIDE_STACK];
@@ -470,9 +444,7 @@ impl MeshBvh {
         loop {
             if count > 0 {
                 for (first, n) in Self::groups(child, count) {
-                    let Some((q, w, d2)) = self.closest_in(&ps, (first, n), pad, bound) else {
-                        continue;
-                    };
+                    let (q, w, d2) = self.closest_in(&ps, (first, n));
                     let dist = d2.sqrt();
                     let mut mask = dist.simd_lt(r4).to_bitmask() & ((1 << n) - 1);
                     if mask != 0 {
@@ -493,7 +465,7 @@ impl MeshBvh {
             } else {
                 let w = &self.nodes[child as usize];
                 let (d2, used) = w.d2(&ps);
-                let mut mask = (d2.simd_le(f32x4::splat(bound)) & used).to_bitmask();
+                let mut mask = (d2.simd_le(bound) & used).to_bitmask();
                 if mask != 0 {
                     // Visit the lowest lane now, push the others.
                     let first = mask.trailing_zeros() as usize;
@@ -1460,23 +1432,6 @@ fn closest_on_triangles(p: &[f32x4; 3], t: &[[f32x4; 3]; 3]) -> ([f32x4; 3], [f3
     pick(d3.simd_ge(zero) & d4.simd_le(d3), *b, [zero, one, zero]);
     pick(d1.simd_le(zero) & d2.simd_le(zero), *a, [one, zero, zero]);
     (q, bw)
-}
-
-/// Squared distances from `p` to the boxes of the four triangles `t`
-/// (`[corner][axis]`, lane by lane), each box grown by `pad` on every
-/// side: a lower bound of the squared distance the exact test
-/// (`closest_on_triangles`) computes, as a node box is for its triangles,
-/// and a few operations where the exact test takes about a hundred.
-#[inline(always)]
-fn triangle_box_d2(p: &[f32x4; 3], t: &[[f32x4; 3]; 3], pad: f32x4) -> f32x4 {
-    let mut d2 = f32x4::ZERO;
-    for k in 0..3 {
-        let lo = t[0][k].fast_min(t[1][k]).fast_min(t[2][k]);
-        let hi = t[0][k].fast_max(t[1][k]).fast_max(t[2][k]);
-        let d = ((lo - p[k]).fast_max(p[k] - hi) - pad).fast_max(f32x4::ZERO);
-        d2 += d * d;
-    }
-    d2
 }
 
 /// Four lanes of a `[axis]` vector as `Vec3`s.

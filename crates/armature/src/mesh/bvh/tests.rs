@@ -833,33 +833,3 @@ fn primitives_match_f64_references() {
         }
     }
 }
-
-/// The triangle box test is a lower bound of the exact test's squared
-/// distances (so skipping a group by it never loses a contact), tight for
-/// points inside a box, and grows its boxes by exactly `pad`.
-#[test]
-fn triangle_boxes_bound_the_exact_distances() {
-    let mut rng = Rng::new(7);
-    let splat = |v: Vec3| [f32x4::splat(v.x), f32x4::splat(v.y), f32x4::splat(v.z)];
-    for _ in 0..500 {
-        let tris: [[Vec3; 3]; 4] =
-            std::array::from_fn(|_| std::array::from_fn(|_| rng.vec(-1.0, 1.0)));
-        let t: [[f32x4; 3]; 3] =
-            std::array::from_fn(|c| std::array::from_fn(|k| f32x4::new(tris.map(|tri| tri[c][k]))));
-        let p = rng.vec(-2.0, 2.0);
-        let d2 = triangle_box_d2(&splat(p), &t, f32x4::ZERO).to_array();
-        let padded = triangle_box_d2(&splat(p), &t, f32x4::splat(0.25)).to_array();
-        for (l, [a, b, c]) in tris.into_iter().enumerate() {
-            let (q, _) = closest_on_triangle(p, a, b, c);
-            assert!(d2[l] <= (p - q).length_squared(), "{} > {}", d2[l], (p - q).length_squared());
-            let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
-            let want = (lo - p).max(p - hi).max(Vec3::ZERO);
-            assert_eq!(d2[l], want.length_squared());
-            let grown = (lo - p).max(p - hi) - 0.25;
-            assert!((padded[l] - grown.max(Vec3::ZERO).length_squared()).abs() < 1e-6);
-            if (p.cmpge(lo) & p.cmple(hi)).all() {
-                assert_eq!(d2[l], 0.0);
-            }
-        }
-    }
-}
