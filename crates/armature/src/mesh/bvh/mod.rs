@@ -500,7 +500,7 @@ impl MeshBvh {
         let normal = if dist > 0.0 { (center - q) / dist } else { face_normal(self.corners[slot]) };
         // `(center - q) / dist` can miss unit length by an ulp; renormalise
         // only when it is usable.
-        let normal = normal.try_normalize().unwrap_or(face_normal(self.corners[slot]));
+        let normal = normal.try_normalize().unwrap_or_else(|| face_normal(self.corners[slot]));
         Contact {
             point: q,
             normal,
