@@ -26,7 +26,7 @@ use crate::curve::{extraction_operator, with_width, KnotVector};
 use crate::simd::{self, Kernel, Madd};
 use glam::{DVec2, DVec3};
 
-/// Points per patch above which a batch builds every Bézier patch.
+/// Points per span rectangle from which a batch builds every Bézier patch.
 const PER_PATCH: usize = 16;
 
 /// A batch of scattered points, run by [`simd::dispatch`].
