@@ -63,7 +63,7 @@
 //!   **152** with the row share.
 
 use crate::fixtures::{random_params, regular_params, SurfaceData};
-use crate::harness::{check_agree, BenchError, Case, Config, Peer};
+use crate::harness::{check_agree, Batch, BenchError, Case, Config, Peer};
 use armature::surface::{NurbsSurface, Partials, Surface};
 use glam::{DVec2, DVec3};
 use nalgebra::{Point3, Vector3};
@@ -160,13 +160,31 @@ fn us_of(uv: &[(f64, f64)]) -> Vec<f64> {
     uv.iter().map(|&(u, _)| u).collect()
 }
 
+/// curvo's points at the random pairs, through one `SurfaceEvaluator`.
+fn curvo_point_values(inp: &Inputs) -> Vec<[f64; 3]> {
+    let mut ev = inp.peer.evaluator();
+    inp.uv.iter().map(|&(u, v)| p3(&ev.point_at(u, v))).collect()
+}
+
+/// The timed curvo side of the point cases: `SurfaceEvaluator::point_at`
+/// per random pair, the evaluator made once per batch.
+fn curvo_point_loop(inp: &Inputs) -> Batch {
+    let (c, uv) = (inp.peer.clone(), inp.uv.clone());
+    let mut out = vec![Point3::origin(); uv.len()];
+    Box::new(move || {
+        let mut ev = black_box(&*c).evaluator();
+        for (o, &(u, v)) in out.iter_mut().zip(black_box(&*uv)) {
+            *o = ev.point_at(u, v);
+        }
+        black_box(&mut out);
+    })
+}
+
 /// `S(u, v)`: `NurbsSurface::point` against curvo `SurfaceEvaluator::point_at`.
 fn point(inp: &Inputs) -> Result<Case, BenchError> {
     let name = "surface/point random-uv".to_owned();
     let ours_pts: Vec<[f64; 3]> = inp.uv.iter().map(|&(u, v)| a3(inp.ours.point(u, v))).collect();
-    let mut ev = inp.peer.evaluator();
-    let peer_pts: Vec<[f64; 3]> = inp.uv.iter().map(|&(u, v)| p3(&ev.point_at(u, v))).collect();
-    check_agree(&name, "points", &us_of(&inp.uv), &ours_pts, &peer_pts)?;
+    check_agree(&name, "points", &us_of(&inp.uv), &ours_pts, &curvo_point_values(inp))?;
 
     let n = inp.uv.len();
     let (s, uv) = (inp.ours.clone(), inp.uv.clone());
@@ -178,15 +196,7 @@ fn point(inp: &Inputs) -> Result<Case, BenchError> {
         }
         black_box(&mut out);
     });
-    let (c, uv) = (inp.peer.clone(), inp.uv.clone());
-    let mut out = vec![Point3::origin(); n];
-    let peer = Box::new(move || {
-        let mut ev = black_box(&*c).evaluator();
-        for (o, &(u, v)) in out.iter_mut().zip(black_box(&*uv)) {
-            *o = ev.point_at(u, v);
-        }
-        black_box(&mut out);
-    });
+    let peer = curvo_point_loop(inp);
     Ok(Case {
         name,
         note: "NurbsSurface::point(u, v) vs curvo SurfaceEvaluator::point_at(u, v)".into(),
@@ -206,9 +216,7 @@ fn points_into(inp: &Inputs) -> Result<Case, BenchError> {
     let mut ours_pts = vec![DVec3::ZERO; uv2.len()];
     inp.ours.points_into(&uv2, &mut ours_pts);
     let ours_pts: Vec<[f64; 3]> = ours_pts.into_iter().map(a3).collect();
-    let mut ev = inp.peer.evaluator();
-    let peer_pts: Vec<[f64; 3]> = inp.uv.iter().map(|&(u, v)| p3(&ev.point_at(u, v))).collect();
-    check_agree(&name, "points", &us_of(&inp.uv), &ours_pts, &peer_pts)?;
+    check_agree(&name, "points", &us_of(&inp.uv), &ours_pts, &curvo_point_values(inp))?;
 
     let n = uv2.len();
     let s = inp.ours.clone();
@@ -217,15 +225,7 @@ fn points_into(inp: &Inputs) -> Result<Case, BenchError> {
         black_box(&*s).points_into(black_box(&uv2), &mut out);
         black_box(&mut out);
     });
-    let (c, uv) = (inp.peer.clone(), inp.uv.clone());
-    let mut out = vec![Point3::origin(); n];
-    let peer = Box::new(move || {
-        let mut ev = black_box(&*c).evaluator();
-        for (o, &(u, v)) in out.iter_mut().zip(black_box(&*uv)) {
-            *o = ev.point_at(u, v);
-        }
-        black_box(&mut out);
-    });
+    let peer = curvo_point_loop(inp);
     Ok(Case {
         name,
         note: "NurbsSurface::points_into(uv, out) (its Bézier patches built inside the timing) \

@@ -80,15 +80,18 @@ impl SpanBuckets {
 }
 
 /// `min(⌊(x − a)·scale⌋, buckets − 1)`, with values below `a` in bucket 0
-/// (`as` saturates).
+/// (`as` saturates), for at most `u32::MAX` buckets: the conversion to
+/// `u32` is a few instructions shorter than to `usize`, which matters where
+/// it runs once per point.
 #[inline(always)]
 #[expect(
     clippy::cast_possible_truncation,
     clippy::cast_sign_loss,
     reason = "`as` saturates: negative values go to bucket 0, large ones to the last"
 )]
-fn table_bucket(a: f64, scale: f64, buckets: usize, x: f64) -> usize {
-    (((x - a) * scale) as usize).min(buckets - 1)
+pub(crate) fn table_bucket(a: f64, scale: f64, buckets: usize, x: f64) -> usize {
+    let top = u32::try_from(buckets - 1).unwrap_or(u32::MAX);
+    (((x - a) * scale) as u32).min(top) as usize
 }
 
 /// A validated, non-decreasing knot vector together with its degree.

@@ -128,7 +128,7 @@ fn blossoms<H: Vector, const W: usize>(k: &[f64], local: [H; W], s: usize) -> [H
 /// per column.
 pub(crate) fn extraction_operator<const W: usize>(k: &[f64], s: usize) -> [[f64; W]; W] {
     const AXES: [DVec4; 4] = [DVec4::X, DVec4::Y, DVec4::Z, DVec4::W];
-    assert!(W <= 4, "extraction_operator: degree {} above 3", W - 1);
+    const { assert!(W <= 4, "extraction_operator: degree above 3") };
     let b = blossoms::<DVec4, W>(k, std::array::from_fn(|j| AXES[j]), s);
     std::array::from_fn(|i| std::array::from_fn(|j| b[i][j]))
 }
@@ -139,6 +139,7 @@ mod tests {
     //! (Bézier segments, the pointwise fallback) and
     //! [`NurbsCurve::point`](super::super::NurbsCurve::point) (reciprocal
     //! table) against A2.2 + A4.1 evaluated here with `basis_funs`.
+    use crate::curve::test_support::{clamped_knots, knot_edges};
     use crate::curve::{basis_funs, NurbsCurve3};
     use crate::rng::SplitMix64;
     use crate::simd::{with_level, SimdLevel};
@@ -180,25 +181,6 @@ mod tests {
         Ok(())
     }
 
-    /// A clamped knot vector of degree `p` on `[lo, lo + width]` from
-    /// gaps between knots, the last one closing the domain (their ratio up
-    /// to 1000 : 1), and multiplicities
-    /// (`1 ..= p`), for as many control points as that makes.
-    fn knots(p: usize, gaps: &[f64], mults: &[usize], lo: f64, width: f64) -> Vec<f64> {
-        let mut inner = Vec::new();
-        let mut at = 0.0;
-        let (last, gaps) = gaps.split_last().expect("a gap");
-        for (g, &m) in gaps.iter().zip(mults) {
-            at += g;
-            inner.extend(std::iter::repeat_n(at, m.clamp(1, p)));
-        }
-        let total = at + last;
-        let mut out = vec![lo; p + 1];
-        out.extend(inner.iter().map(|x| lo + x / total * width));
-        out.extend(std::iter::repeat_n(lo + width, p + 1));
-        out
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(96))]
 
@@ -213,7 +195,7 @@ mod tests {
             seed in any::<u64>(),
         ) {
             let gaps = if gaps.is_empty() { vec![1.0] } else { gaps };
-            let kv = knots(p, &gaps, &mults, lo, width);
+            let kv = clamped_knots(p, &gaps, &mults, lo, width);
             let n = kv.len() - p - 1;
             let mut rng = SplitMix64::new(seed);
             let pts: Vec<DVec3> = (0..n)
@@ -226,8 +208,7 @@ mod tests {
             // Every knot, its neighbours, outside the domain, NaN, and
             // parameters between: enough for the whole-curve extraction
             // (16 per span), and a short batch for the pointwise path.
-            let mut random: Vec<f64> = kv.iter().flat_map(|&x| [x, x.next_down(), x.next_up()]).collect();
-            random.extend([a - 1.0, b + 1.0, f64::NAN, f64::INFINITY]);
+            let mut random = knot_edges(&kv);
             while random.len() < 16 * spans + 40 {
                 random.push(rng.f64_in(a, b));
             }

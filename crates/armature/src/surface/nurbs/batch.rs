@@ -21,8 +21,8 @@
 //! memory, 32 bytes a point for bicubic patches, then stays below the
 //! batch's own 40) and evaluates shorter batches point by point.
 
-use super::NurbsSurface;
-use crate::curve::{extraction_operator, with_width, KnotVector};
+use super::{NurbsSurface, FIXED_DEGREE};
+use crate::curve::{extraction_operator, table_bucket, with_width, KnotVector};
 use crate::simd::{self, Kernel, Madd};
 use glam::{DVec2, DVec3};
 
@@ -46,6 +46,7 @@ impl Kernel for Points<'_> {
             s.degree_v(),
             [1, 2, 3],
             WV => s.points_bezier::<M, WU, WV>(self.uv, self.out),
+            // `points_into` dispatches only the degrees above.
             _ => s.points_pointwise(self.uv, self.out),
         ), _ => s.points_pointwise(self.uv, self.out));
     }
@@ -53,24 +54,23 @@ impl Kernel for Points<'_> {
 
 /// The knot spans of one direction and a bucket table that finds them.
 ///
-/// `bucket(u) = ⌊(u − a)·scale⌋` (at most `M − 1`) is monotone in `u`.
-/// Each bucket holds `lo`, the last non-empty span that starts in a bucket
-/// below it (at most the span of every `u` in the bucket), and, when
-/// exactly one non-empty span starts inside it, that span `hi` and its
-/// start `split`: the span of `u` is then `hi` if `u >= split`, else `lo`,
-/// without a branch. A bucket where several spans start walks forward over
-/// the span ends from `lo`. Either way the answer is the span `s` with
-/// `u_s <= u < u_{s+1}`, [`KnotVector::find_span`]'s (the last non-empty
-/// span at the domain end). With four buckets per span on evenly spread
-/// knots no bucket walks.
+/// The buckets are those of [`KnotVector::find_span`]'s table for long knot
+/// vectors (the same monotone `bucket(u) = min(⌊(u − a)·scale⌋, M − 1)`),
+/// but each holds the answer rather than a count to finish: `lo`, the last
+/// non-empty span that starts in a bucket below it (at most the span of
+/// every `u` in the bucket), and, when exactly one non-empty span starts
+/// inside it, that span `hi` and its start `split`. The span of `u` is
+/// then `hi` if `u >= split`, else `lo`, without a branch or a loop; a
+/// bucket where several spans start walks forward over the span ends from
+/// `lo`. Either way the answer is the span `s` with `u_s <= u < u_{s+1}`,
+/// `find_span`'s (the last non-empty span at the domain end). With four
+/// buckets per span on evenly spread knots no bucket walks.
 struct Locator {
     /// The domain `[a, b]`.
     a: f64,
     b: f64,
     scale: f64,
     buckets: Vec<Bucket>,
-    /// The last bucket, `M - 1`.
-    top: u32,
     /// Spans `p ..= n`, indexed from 0.
     spans: Vec<SpanInfo>,
     /// The last non-empty span.
@@ -120,27 +120,27 @@ impl Locator {
             b,
             scale: m as f64 / (b - a),
             buckets: Vec::new(),
-            top: u32::try_from(m - 1).expect("buckets fit u32"),
             spans,
             last: *nonempty.last().expect("a knot vector has a non-empty span"),
         };
         let index = |i: usize| u32::try_from(i).expect("spans fit u32");
-        // The non-empty spans starting in each bucket, in order.
-        let mut starts_in: Vec<Vec<usize>> = vec![Vec::new(); m];
+        // How many non-empty spans start in each bucket, and the last one.
+        let mut starts_in = vec![(0usize, 0usize); m];
         for &i in &nonempty[1..] {
-            starts_in[loc.bucket(loc.spans[i].start) as usize].push(i);
+            let at = &mut starts_in[loc.bucket(loc.spans[i].start)];
+            *at = (at.0 + 1, i);
         }
         let mut below = nonempty[0];
         loc.buckets = starts_in
             .iter()
-            .map(|s| {
+            .map(|&(count, i)| {
                 let lo = index(below);
-                let bucket = match s[..] {
-                    [] => Bucket { split: f64::INFINITY, lo, hi: lo },
-                    [i] => Bucket { split: loc.spans[i].start, lo, hi: index(i) },
+                let bucket = match count {
+                    0 => return Bucket { split: f64::INFINITY, lo, hi: lo },
+                    1 => Bucket { split: loc.spans[i].start, lo, hi: index(i) },
                     _ => Bucket { split: f64::NAN, lo, hi: lo },
                 };
-                below = s.last().copied().unwrap_or(below);
+                below = i;
                 bucket
             })
             .collect();
@@ -162,16 +162,14 @@ impl Locator {
 
     /// The bucket of a clamped `u`.
     #[inline(always)]
-    fn bucket(&self, u: f64) -> u32 {
-        // `as` saturates: a rounding below `a` gives 0. At most `M - 1`
-        // after the `min`, which `new` keeps within `u32`.
-        (((u - self.a) * self.scale) as u32).min(self.top)
+    fn bucket(&self, u: f64) -> usize {
+        table_bucket(self.a, self.scale, self.buckets.len(), u)
     }
 
     /// The span of a clamped `u`, from 0 (span `p`).
     #[inline(always)]
     fn span(&self, u: f64) -> usize {
-        let b = self.buckets[self.bucket(u) as usize];
+        let b = self.buckets[self.bucket(u)];
         if b.split.is_nan() {
             let mut i = b.lo as usize;
             while i < self.last && u >= self.spans[i].end {
@@ -225,6 +223,14 @@ fn scaled_operator<const W: usize>(kv: &KnotVector, s: usize) -> [[f64; W]; W] {
     c
 }
 
+/// The [`scaled_operator`] of every non-empty span of `kv` (an empty one
+/// has none).
+fn operators<const W: usize>(loc: &Locator, kv: &KnotVector) -> Vec<Option<[[f64; W]; W]>> {
+    (0..loc.spans.len())
+        .map(|i| (loc.spans[i].inv_len > 0.0).then(|| scaled_operator(kv, i + W - 1)))
+        .collect()
+}
+
 /// Every Bézier patch of a surface of degrees `(WU - 1, WV - 1)`, the
 /// binomials folded in (see the [module docs](self)).
 struct Patches<const WU: usize, const WV: usize> {
@@ -238,20 +244,14 @@ struct Patches<const WU: usize, const WV: usize> {
 impl<const WU: usize, const WV: usize> Patches<WU, WV> {
     /// The patches of `s`.
     fn new(s: &NurbsSurface) -> Self {
-        let (p, q) = (WU - 1, WV - 1);
         let (u, v) = (Locator::new(&s.ku), Locator::new(&s.kv));
         let (nu, nv) = (u.spans.len(), v.spans.len());
-        let cu: Vec<_> = (0..nu).map(|i| scaled_operator::<WU>(&s.ku, i + p)).collect();
-        let cv: Vec<_> = (0..nv).map(|j| scaled_operator::<WV>(&s.kv, j + q)).collect();
+        let (cu, cv) = (operators::<WU>(&u, &s.ku), operators::<WV>(&v, &s.kv));
         let mut b = vec![[[[0.0; 4]; WV]; WU]; nu * nv];
         for (i, cu) in cu.iter().enumerate() {
-            if u.spans[i].inv_len == 0.0 {
-                continue;
-            }
+            let Some(cu) = cu else { continue };
             for (j, cv) in cv.iter().enumerate() {
-                if v.spans[j].inv_len == 0.0 {
-                    continue;
-                }
+                let Some(cv) = cv else { continue };
                 // The net's block of the span rectangle: rows i ..= i + p,
                 // columns j ..= j + q (spans i + p and j + q).
                 let block = |a: usize, c: usize| s.points[(i + a) * s.nv + j + c].to_array();
@@ -329,7 +329,17 @@ impl NurbsSurface {
     /// If `out.len() != uv.len()`.
     pub fn points_into(&self, uv: &[DVec2], out: &mut [DVec3]) {
         assert_eq!(uv.len(), out.len(), "points_into: uv and out differ in length");
-        simd::dispatch(Points { s: self, uv, out });
+        let fixed = 1..=FIXED_DEGREE;
+        let patched = fixed.contains(&self.degree_u())
+            && fixed.contains(&self.degree_v())
+            && uv.len() >= PER_PATCH * self.patch_count();
+        if patched {
+            simd::dispatch(Points { s: self, uv, out });
+        } else {
+            // Not inside the dispatch: `point` is not a kernel of its own,
+            // and compiled into the AVX2 + FMA function it runs slower.
+            self.points_pointwise(uv, out);
+        }
     }
 
     /// The number of knot-span rectangles, empty ones included: the
@@ -339,8 +349,8 @@ impl NurbsSurface {
         spans(&self.ku) * spans(&self.kv)
     }
 
-    /// [`NurbsSurface::points_into`] point by point.
-    #[inline(always)]
+    /// [`NurbsSurface::points_into`] point by point: short batches, and
+    /// degrees without patches.
     fn points_pointwise(&self, uv: &[DVec2], out: &mut [DVec3]) {
         for (o, p) in out.iter_mut().zip(uv) {
             *o = self.point(p.x, p.y);
@@ -348,16 +358,13 @@ impl NurbsSurface {
     }
 
     /// [`NurbsSurface::points_into`] by Bézier patches for degrees
-    /// `(WU - 1, WV - 1)`, or point by point for a short batch.
+    /// `(WU - 1, WV - 1)`, for a batch long enough to build them.
     #[inline(always)]
     fn points_bezier<M: Madd, const WU: usize, const WV: usize>(
         &self,
         uv: &[DVec2],
         out: &mut [DVec3],
     ) {
-        if uv.len() < PER_PATCH * self.patch_count() {
-            return self.points_pointwise(uv, out);
-        }
         let patches = Patches::<WU, WV>::new(self);
         let cols = patches.v.spans.len();
         // A block at a time, in passes, so that the work that is the same
@@ -422,6 +429,7 @@ mod tests {
     //! [`Locator`] against [`KnotVector::find_span`].
     use super::*;
     use crate::curve::basis_funs;
+    use crate::curve::test_support::{clamped_knots, knot_edges};
     use crate::rng::SplitMix64;
     use crate::simd::{with_level, SimdLevel};
     use glam::DVec4;
@@ -465,31 +473,6 @@ mod tests {
         Ok(())
     }
 
-    /// A clamped knot vector of degree `p` on `[lo, lo + width]` from gaps
-    /// (the last closes the domain) and multiplicities (`1 ..= p`).
-    fn knots(p: usize, gaps: &[f64], mults: &[usize], lo: f64, width: f64) -> Vec<f64> {
-        let mut inner = Vec::new();
-        let mut at = 0.0;
-        let (last, gaps) = gaps.split_last().expect("a gap");
-        for (g, &m) in gaps.iter().zip(mults) {
-            at += g;
-            inner.extend(std::iter::repeat_n(at, m.clamp(1, p)));
-        }
-        let total = at + last;
-        let mut out = vec![lo; p + 1];
-        out.extend(inner.iter().map(|x| lo + x / total * width));
-        out.extend(std::iter::repeat_n(lo + width, p + 1));
-        out
-    }
-
-    /// Every knot, the floats beside it, the domain's outside, NaN and ∞.
-    fn edges(kv: &[f64]) -> Vec<f64> {
-        let (a, b) = (kv[0], kv[kv.len() - 1]);
-        let mut out: Vec<f64> = kv.iter().flat_map(|&x| [x, x.next_down(), x.next_up()]).collect();
-        out.extend([a - 1.0, b + 1.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
-        out
-    }
-
     fn gaps() -> impl Strategy<Value = Vec<f64>> {
         proptest::collection::vec(prop_oneof![0.001f64..0.01, 0.1f64..1.0], 1..8)
     }
@@ -509,8 +492,8 @@ mod tests {
             width in prop_oneof![1e-3f64..1.0, 1.0f64..1e4],
             seed in any::<u64>(),
         ) {
-            let ku = knots(p, &gu, &mults, lo, width);
-            let kv = knots(q, &gv, &mults, -lo, width * 0.5);
+            let ku = clamped_knots(p, &gu, &mults, lo, width);
+            let kv = clamped_knots(q, &gv, &mults, -lo, width * 0.5);
             let (nu, nv) = (ku.len() - p - 1, kv.len() - q - 1);
             let mut rng = SplitMix64::new(seed);
             let mut point = || DVec3::new(rng.f64_in(-100.0, 100.0), rng.f64_in(-100.0, 100.0), rng.f64_in(-1.0, 1.0));
@@ -521,7 +504,7 @@ mod tests {
             // parameters, then random pairs: enough for the patches (16
             // per span rectangle) and a short batch for the pointwise path.
             let (du, dv) = (s.knots_u().domain(), s.knots_v().domain());
-            let (eu, ev) = (edges(&ku), edges(&kv));
+            let (eu, ev) = (knot_edges(&ku), knot_edges(&kv));
             let mut uv: Vec<DVec2> = Vec::new();
             for &u in &eu {
                 uv.push(DVec2::new(u, ev[rng.usize_below(ev.len())]));
@@ -561,11 +544,11 @@ mod tests {
             width in prop_oneof![1e-3f64..1.0, 1.0f64..1e4],
             seed in any::<u64>(),
         ) {
-            let kv = KnotVector::new(p, knots(p, &g, &mults, lo, width)).unwrap();
+            let kv = KnotVector::new(p, clamped_knots(p, &g, &mults, lo, width)).unwrap();
             let loc = Locator::new(&kv);
             let (a, b) = kv.domain();
             let mut rng = SplitMix64::new(seed);
-            let mut us = edges(kv.knots());
+            let mut us = knot_edges(kv.knots());
             us.extend((0..200).map(|_| rng.f64_in(a, b)));
             for u in us {
                 let c = loc.clamp(u);
