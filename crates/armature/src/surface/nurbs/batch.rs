@@ -127,7 +127,7 @@ impl Locator {
         // How many non-empty spans start in each bucket, and the last one.
         let mut starts_in = vec![(0usize, 0usize); m];
         for &i in &nonempty[1..] {
-            let at = &mut starts_in[loc.bucket(loc.spans[i].start)];
+            let at = &mut starts_in[table_bucket(a, loc.scale, m, loc.spans[i].start)];
             *at = (at.0 + 1, i);
         }
         let mut below = nonempty[0];
