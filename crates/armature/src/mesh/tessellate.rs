@@ -881,7 +881,8 @@ struct BandMarks<'a> {
     sv: &'a mut [bool],
 }
 
-/// Scratch of one band: samples and the deviations of its edges and cells.
+/// Scratch of one band: samples and the squared deviations ([`dist2`]) of
+/// its edges and cells.
 #[derive(Default)]
 struct BandBuffers {
     points: Vec<DVec3>,
@@ -891,12 +892,26 @@ struct BandBuffers {
     ev: Vec<f64>,
     /// Interior of cell `(a, b)` at `r * (nv - 1) + b`.
     ei: Vec<f64>,
+    /// One row's linear interpolants, flat (x, y, z per sample).
+    lin: Vec<f64>,
 }
 
-/// The deviation of a sample from its linear interpolant; NaN counts as
-/// infinitely far (a sample that is not finite is never within tolerance).
-fn dist(d: DVec3) -> f64 {
-    let l = d.length();
+/// The squared deviations ([`dist2`]) of the samples `q` from their linear
+/// interpolants, given flat (x, y, z per sample) in `lin`.
+fn deviations2<'a>(q: &'a [DVec3], lin: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+    q.iter()
+        .zip(lin.chunks_exact(3))
+        .map(|(q, l)| dist2(DVec3::new(q.x - l[0], q.y - l[1], q.z - l[2])))
+}
+
+/// The squared deviation of a sample from its linear interpolant; NaN
+/// counts as infinitely far (a sample that is not finite is never within
+/// tolerance). The bands keep squares and take one square root per
+/// comparison or maximum: the square root is monotone and correctly
+/// rounded, so `√max(a, b) = max(√a, √b)` exactly, and the deviations are
+/// those of `length`, bit for bit.
+fn dist2(d: DVec3) -> f64 {
+    let l = d.length_squared();
     if l.is_nan() {
         f64::INFINITY
     } else {
@@ -919,25 +934,28 @@ fn band<S: Surface + ?Sized>(
     let nv = vs.len();
     let rows = a1 - a0;
     let mut spent = 0u64;
+    let flat = |a: usize| -> &[f64] { bytemuck::cast_slice(&g[a * nv..(a + 1) * nv]) };
     // u-edge midpoints: (um[a], vs[b]) against the edge (a, b)–(a + 1, b).
     s.sample_points_grid(&l.um[a0..a1], vs, &mut buf.points);
     spent += buf.points.len() as u64;
     buf.eu.clear();
     for (r, a) in (a0..a1).enumerate() {
-        for b in 0..nv {
-            let lin = (g[a * nv + b] + g[(a + 1) * nv + b]) * 0.5;
-            buf.eu.push(dist(buf.points[r * nv + b] - lin));
-        }
+        let (g0, g1) = (flat(a), flat(a + 1));
+        buf.lin.clear();
+        buf.lin.extend(g0.iter().zip(g1).map(|(x0, x1)| (x0 + x1) * 0.5));
+        let row = &buf.points[r * nv..(r + 1) * nv];
+        buf.eu.extend(deviations2(row, &buf.lin));
     }
     // v-edge midpoints on the band's rows a0..=a1.
     s.sample_points_grid(&us[a0..=a1], &l.vm, &mut buf.points);
     spent += buf.points.len() as u64;
     buf.ev.clear();
     for (r, a) in (a0..=a1).enumerate() {
-        for b in 0..nv - 1 {
-            let lin = (g[a * nv + b] + g[a * nv + b + 1]) * 0.5;
-            buf.ev.push(dist(buf.points[r * (nv - 1) + b] - lin));
-        }
+        let g0 = flat(a);
+        buf.lin.clear();
+        buf.lin.extend(g0.iter().zip(&g0[3..]).map(|(x0, x1)| (x0 + x1) * 0.5));
+        let row = &buf.points[r * (nv - 1)..(r + 1) * (nv - 1)];
+        buf.ev.extend(deviations2(row, &buf.lin));
     }
     // Interior: the diagonal's midpoint and the two centroids.
     buf.ei.clear();
@@ -946,21 +964,27 @@ fn band<S: Surface + ?Sized>(
         s.sample_points_grid(&uu[a0..a1], vv, &mut buf.points);
         spent += buf.points.len() as u64;
         for (r, a) in (a0..a1).enumerate() {
-            let (g0, g1) = (&g[a * nv..(a + 1) * nv], &g[(a + 1) * nv..(a + 2) * nv]);
+            // Flat, x y z per node: node (a, b + 1) is three past (a, b).
+            let (g0, g1) = (flat(a), flat(a + 1));
+            let (p00, p10, p01, p11) = (g0, g1, &g0[3..], &g1[3..]);
+            buf.lin.clear();
+            match which {
+                0 => buf.lin.extend(p10.iter().zip(p01).map(|(x10, x01)| (x10 + x01) * 0.5)),
+                1 => buf.lin.extend(
+                    p00.iter().zip(p10).zip(p01).map(|((x00, x10), x01)| (x00 + x10 + x01) / 3.0),
+                ),
+                _ => buf.lin.extend(
+                    p01.iter().zip(p10).zip(p11).map(|((x01, x10), x11)| (x01 + x10 + x11) / 3.0),
+                ),
+            }
             let row = &buf.points[r * (nv - 1)..(r + 1) * (nv - 1)];
             let out = &mut buf.ei[r * (nv - 1)..(r + 1) * (nv - 1)];
-            for (b, (q, e)) in row.iter().zip(out.iter_mut()).enumerate() {
-                let (p00, p01, p10, p11) = (g0[b], g0[b + 1], g1[b], g1[b + 1]);
-                let lin = match which {
-                    0 => (p10 + p01) * 0.5,
-                    1 => (p00 + p10 + p01) / 3.0,
-                    _ => (p01 + p10 + p11) / 3.0,
-                };
-                *e = e.max(dist(*q - lin));
+            for (e, d) in out.iter_mut().zip(deviations2(row, &buf.lin)) {
+                *e = e.max(d);
             }
         }
     }
-    let worst = buf.eu.iter().chain(&buf.ev).chain(&buf.ei).copied().fold(0.0, f64::max);
+    let worst = buf.eu.iter().chain(&buf.ev).chain(&buf.ei).copied().fold(0.0, f64::max).sqrt();
     if let Some(m) = marks {
         spent += band_marks(s, us, vs, a0, a1, buf, m);
     }
@@ -991,9 +1015,9 @@ fn band_marks<S: Surface + ?Sized>(
     };
     for (r, a) in (a0..a1).enumerate() {
         for b in 0..nv - 1 {
-            let eu = buf.eu[r * nv + b].max(buf.eu[r * nv + b + 1]);
-            let ev = buf.ev[r * (nv - 1) + b].max(buf.ev[(r + 1) * (nv - 1) + b]);
-            let ei = buf.ei[r * (nv - 1) + b];
+            let eu = buf.eu[r * nv + b].max(buf.eu[r * nv + b + 1]).sqrt();
+            let ev = buf.ev[r * (nv - 1) + b].max(buf.ev[(r + 1) * (nv - 1) + b]).sqrt();
+            let ei = buf.ei[r * (nv - 1) + b].sqrt();
             let corner = [idx(a, b), idx(a + 1, b), idx(a, b + 1), idx(a + 1, b + 1)];
             let (mut bend_u, mut bend_v) = bends(corner.map(|k| normals[k]));
             if bend_u || bend_v {

@@ -231,7 +231,11 @@ impl NurbsSurface {
         // Per block: the homogeneous point, the scaled partials `w²·S_u`,
         // `w²·S_v` (as `S_u × S_v`, up to a positive factor), the reciprocal
         // weight and the normal's reciprocal length.
-        let mut xyz = [DVec3::ZERO; B];
+        // The sums go through `[f64; 4]` buffers, which keeps the compiler's
+        // vectors four wide (x, y, z, w in one register).
+        let mut hs = [[0.0; 4]; B];
+        let mut hus = [[0.0; 4]; B];
+        let mut hvs = [[0.0; 4]; B];
         let mut w = [1.0; B];
         let mut cross = [DVec3::ZERO; B];
         let mut len2 = [1.0; B];
@@ -249,40 +253,50 @@ impl NurbsSurface {
                     let n0: &[f64; WV] = n0s[i * WV..(i + 1) * WV].try_into().expect("WV");
                     let x0: &[DVec4; WV] = c0[f..f + WV].try_into().expect("slice of WV");
                     // `[f64; 4]` lanes, as in `point_fixed`.
+                    let mut h = [0.0; 4];
                     if !NORMALS {
-                        let mut h = [0.0; 4];
                         for l in 0..WV {
                             M::madd4(&mut h, x0[l].to_array(), n0[l]);
                         }
-                        (xyz[i], w[i]) = (DVec3::new(h[0], h[1], h[2]), h[3]);
+                        hs[i] = h;
                         continue;
                     }
                     let n1: &[f64; WV] = n1s[i * WV..(i + 1) * WV].try_into().expect("WV");
                     let x1: &[DVec4; WV] = c1[f..f + WV].try_into().expect("slice of WV");
-                    let (mut h, mut hu, mut hv) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+                    let (mut hu, mut hv) = ([0.0; 4], [0.0; 4]);
                     for l in 0..WV {
                         let (p0, p1) = (x0[l].to_array(), x1[l].to_array());
                         M::madd4(&mut h, p0, n0[l]);
                         M::madd4(&mut hu, p1, n0[l]);
                         M::madd4(&mut hv, p0, n1[l]);
                     }
-                    let (h, hu, hv) =
-                        (DVec4::from_array(h), DVec4::from_array(hu), DVec4::from_array(hv));
-                    (xyz[i], w[i]) = (h.truncate(), h.w);
-                    // `S_u = (hu - S·hu.w) / w = (w·hu - h·hu.w) / w²`, and so for `S_v`.
-                    let su = hu.truncate() * h.w - h.truncate() * hu.w;
-                    let sv = hv.truncate() * h.w - h.truncate() * hv.w;
-                    let (c, good) = cross_if_regular(su, sv);
-                    (cross[i], len2[i], ok[i]) =
-                        (c, if good { c.length_squared() } else { 1.0 }, good);
+                    (hs[i], hus[i], hvs[i]) = (h, hu, hv);
+                }
+                if NORMALS {
+                    for i in 0..len {
+                        let (h, hu, hv) = (
+                            DVec4::from_array(hs[i]),
+                            DVec4::from_array(hus[i]),
+                            DVec4::from_array(hvs[i]),
+                        );
+                        // `S_u = (hu - S·hu.w) / w = (w·hu - h·hu.w) / w²`, and so for `S_v`.
+                        let su = hu.truncate() * h.w - h.truncate() * hu.w;
+                        let sv = hv.truncate() * h.w - h.truncate() * hv.w;
+                        let (c, good) = cross_if_regular(su, sv);
+                        (cross[i], len2[i], ok[i]) =
+                            (c, if good { c.length_squared() } else { 1.0 }, good);
+                    }
+                }
+                for (w, h) in w.iter_mut().zip(&hs) {
+                    *w = h[3];
                 }
                 // Whole blocks, so that these loops vectorise; stale lanes past
                 // `len` are finite and unused.
                 for x in &mut w {
                     *x = 1.0 / *x;
                 }
-                for (o, (p, inv)) in out.iter_mut().zip(xyz.iter().zip(&w)) {
-                    *o = *p * *inv;
+                for (o, (h, inv)) in out.iter_mut().zip(hs.iter().zip(&w)) {
+                    *o = DVec3::new(h[0], h[1], h[2]) * *inv;
                 }
                 if NORMALS {
                     for x in &mut len2 {
