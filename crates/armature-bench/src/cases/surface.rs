@@ -87,8 +87,8 @@ const FLOPS_POINT: f64 = 224.0;
 const FLOPS_POINTS_INTO: f64 = 186.0;
 const FLOPS_PARTIALS: f64 = 452.0;
 const FLOPS_NORMAL: f64 = 486.0;
-const FLOPS_GRID_POINT: f64 = 36.0;
-const FLOPS_GRID_NORMAL: f64 = 152.0;
+pub(crate) const FLOPS_GRID_POINT: f64 = 36.0;
+pub(crate) const FLOPS_GRID_NORMAL: f64 = 152.0;
 
 /// Shared inputs of the surface cases.
 struct Inputs {

@@ -20,11 +20,25 @@
 //!   `TessellationOptions::adaptive(that deviation)`, so both meet the same
 //!   chord tolerance. Per call; the triangle counts are in the note.
 //!
+//! # Flop counts
+//!
+//! The uniform cases count, per vertex, the grid sample with its normal
+//! (152, as the `surface/grid` cases count it) and, per measured cell, the
+//! five deviation samples (5 × 36, grid points without normals) and their
+//! interpolants and squared distances: the three midpoints 14 each (3 adds
+//! and 3 products for the interpolant, 3 differences, 5 for the squared
+//! length), the two centroids 17 each (the interpolant is 6 adds and 3
+//! divisions): 256 a measured cell. The checks, the `f32` conversion and
+//! the indices are not flops and are not counted. So **408** a vertex with
+//! every cell measured, `152 + 256 · measured / vertices` otherwise. The
+//! rayon case has no bound (it is a one-core bound).
+//!
 //! Strip index counts on the uniform grid (the list, our restart and
 //! degenerate strips, meshopt's `stripify` of our list) are in the uniform
 //! case's note: they are counts, not timings.
 
 use crate::fixtures::SurfaceData;
+use super::surface::{FLOPS_GRID_NORMAL, FLOPS_GRID_POINT};
 use crate::harness::{BenchError, Case, Config, Peer};
 use armature::mesh::{
     par_tessellate, stripify_grid, tessellate, DeviationMeasure, Mesh, StripForm,
@@ -103,6 +117,9 @@ pub fn cases(cfg: &Config) -> Result<Vec<Case>, BenchError> {
     Ok(out)
 }
 
+/// Flops of one measured cell's deviation (see the module docs).
+const FLOPS_MEASURED_CELL: f64 = 5.0 * FLOPS_GRID_POINT + 3.0 * 14.0 + 2.0 * 17.0;
+
 /// The row stride of the `deviation 1/16 rows` case.
 const SAMPLED_ROWS: usize = 16;
 
@@ -177,13 +194,15 @@ fn uniform(fx: &Fixture, n: usize, deviation: DeviationMeasure) -> Result<Case, 
         dev = t.max_deviation,
         m = n - 1,
     );
+    let flops =
+        FLOPS_GRID_NORMAL + FLOPS_MEASURED_CELL * t.measured_cells as f64 / (n * n) as f64;
     let s = fx.ours.clone();
     let p = fx.peer.clone();
     Ok(Case {
         name: format!("tess/uniform {n}x{n}{suffix}"),
         note,
         evals: n * n,
-        flops: None,
+        flops: Some(flops),
         measured: None,
         ours: Box::new(move || {
             let t = tessellate(&s, &opts, &mut mesh).expect("valid options");
