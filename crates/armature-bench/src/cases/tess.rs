@@ -37,8 +37,8 @@
 //! degenerate strips, meshopt's `stripify` of our list) are in the uniform
 //! case's note: they are counts, not timings.
 
-use crate::fixtures::SurfaceData;
 use super::surface::{FLOPS_GRID_NORMAL, FLOPS_GRID_POINT};
+use crate::fixtures::SurfaceData;
 use crate::harness::{BenchError, Case, Config, Peer};
 use armature::mesh::{
     par_tessellate, stripify_grid, tessellate, DeviationMeasure, Mesh, StripForm,
@@ -194,8 +194,7 @@ fn uniform(fx: &Fixture, n: usize, deviation: DeviationMeasure) -> Result<Case, 
         dev = t.max_deviation,
         m = n - 1,
     );
-    let flops =
-        FLOPS_GRID_NORMAL + FLOPS_MEASURED_CELL * t.measured_cells as f64 / (n * n) as f64;
+    let flops = FLOPS_GRID_NORMAL + FLOPS_MEASURED_CELL * t.measured_cells as f64 / (n * n) as f64;
     let s = fx.ours.clone();
     let p = fx.peer.clone();
     Ok(Case {

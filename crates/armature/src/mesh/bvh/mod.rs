@@ -321,7 +321,11 @@ impl MeshBvh {
                 t[k][2][l] = v.z;
             }
         }
-        t.map(|c| c.map(f32x4::new))
+        // Spelled out rather than `array::map`, whose closure wrapper is a
+        // generic function that need not be inlined (with several codegen
+        // units it was called out of line, three times a leaf group).
+        let v = |k: usize, a: usize| f32x4::new(t[k][a]);
+        [[v(0, 0), v(0, 1), v(0, 2)], [v(1, 0), v(1, 1), v(1, 2)], [v(2, 0), v(2, 1), v(2, 2)]]
     }
 
     fn ray_hit(&self, slot: usize, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> RayHit {
@@ -1437,8 +1441,9 @@ fn closest_on_triangles(p: &[f32x4; 3], t: &[[f32x4; 3]; 3]) -> ([f32x4; 3], [f3
 /// Four lanes of a `[axis]` vector as `Vec3`s.
 #[inline(always)]
 fn lanes(v: [f32x4; 3]) -> [Vec3; 4] {
-    let [x, y, z] = v.map(f32x4::to_array);
-    [0, 1, 2, 3].map(|l| Vec3::new(x[l], y[l], z[l]))
+    let (x, y, z) = (v[0].to_array(), v[1].to_array(), v[2].to_array());
+    let l = |l: usize| Vec3::new(x[l], y[l], z[l]);
+    [l(0), l(1), l(2), l(3)]
 }
 
 /// The checks [`MeshBvh::new`] needs: finite positions and valid indices
