@@ -11,7 +11,10 @@
 //! area heuristic over 16 centroid bins per axis, all three axes binned in
 //! one pass (Wald 2007, "On fast construction of SAH-based bounding volume
 //! hierarchies"), stopping where a leaf is no more expensive than the best
-//! split (at most 8 triangles, at most 60 levels). Each node is partitioned
+//! split (at most 8 triangles, at most 60 levels). A leaf is costed by the
+//! four-triangle groups its SIMD tests take (counts rounded up to multiples
+//! of four, as Embree's builders do), so leaves fill their groups: costed
+//! per triangle they held two or three, and a third of each test was idle. Each node is partitioned
 //! in place once, from both ends, and that pass also gathers both children's
 //! boxes and centroid boxes, so no node rescans its triangles for bounds.
 //! With the `rayon` feature, the two halves of a node over 8192 triangles or
@@ -312,20 +315,18 @@ impl MeshBvh {
     /// last triangle.
     #[inline(always)]
     fn gather(&self, first: usize, n: usize) -> [[f32x4; 3]; 3] {
-        let mut t = [[[0f32; 4]; 3]; 3];
-        for l in 0..4 {
-            let c = self.corners[first + l.min(n - 1)];
-            for (k, v) in c.iter().enumerate() {
-                t[k][0][l] = v.x;
-                t[k][1][l] = v.y;
-                t[k][2][l] = v.z;
-            }
-        }
-        // Spelled out rather than `array::map`, whose closure wrapper is a
-        // generic function that need not be inlined (with several codegen
-        // units it was called out of line, three times a leaf group).
-        let v = |k: usize, a: usize| f32x4::new(t[k][a]);
-        [[v(0, 0), v(0, 1), v(0, 2)], [v(1, 0), v(1, 1), v(1, 2)], [v(2, 0), v(2, 1), v(2, 2)]]
+        // Each triangle's nine coordinates as two four-wide loads and one
+        // scalar, transposed into lanes. Assembling the lanes on the stack
+        // one coordinate at a time and reloading them as vectors instead
+        // stalls every vector load on the narrower stores still in flight.
+        let t = |l: usize| &self.corners[first + l.min(n - 1)];
+        let (t0, t1, t2, t3) = (t(0), t(1), t(2), t(3));
+        let lo = |[a, b, _]: &[Vec3; 3]| f32x4::new([a.x, a.y, a.z, b.x]);
+        let hi = |[_, b, c]: &[Vec3; 3]| f32x4::new([b.y, b.z, c.x, c.y]);
+        let [ax, ay, az, bx] = f32x4::transpose([lo(t0), lo(t1), lo(t2), lo(t3)]);
+        let [by, bz, cx, cy] = f32x4::transpose([hi(t0), hi(t1), hi(t2), hi(t3)]);
+        let cz = f32x4::new([t0[2].z, t1[2].z, t2[2].z, t3[2].z]);
+        [[ax, ay, az], [bx, by, bz], [cx, cy, cz]]
     }
 
     fn ray_hit(&self, slot: usize, origin: Vec3, dir: Vec3, t: f32, u: f32, v: f32) -> RayHit {
@@ -452,18 +453,36 @@ impl MeshBvh {
                     let dist = d2.sqrt();
                     let mut mask = dist.simd_lt(r4).to_bitmask() & ((1 << n) - 1);
                     if mask != 0 {
+                        let (normal, unit) = unit_normals(&ps, &q, dist);
+                        let (normal, unit) = (lanes(normal), unit.to_bitmask());
                         let (q, w, dist) = (lanes(q), lanes(w), dist.to_array());
+                        let (mut hit, mut k) = ([0usize; 4], 0);
                         while mask != 0 {
-                            let l = mask.trailing_zeros() as usize;
+                            hit[k] = mask.trailing_zeros() as usize;
+                            k += 1;
                             mask &= mask - 1;
-                            out.push(self.contact(
-                                first + l,
-                                center,
-                                radius,
-                                (q[l], w[l]),
-                                dist[l],
-                            ));
                         }
+                        // `extend` over a range, which reserves once and
+                        // writes each contact in place: pushed one by one,
+                        // each was assembled on the stack field by field and
+                        // copied with wider loads, which stall on the
+                        // narrower stores still in flight.
+                        out.extend((0..k).map(|i| {
+                            let (l, slot) = (hit[i], first + hit[i]);
+                            if unit & (1 << l) != 0 {
+                                Contact {
+                                    point: q[l],
+                                    normal: normal[l],
+                                    depth: radius - dist[l],
+                                    feature: Feature::Triangle {
+                                        index: self.ids[slot] as usize,
+                                        barycentric: w[l],
+                                    },
+                                }
+                            } else {
+                                self.contact(slot, center, radius, (q[l], w[l]), dist[l])
+                            }
+                        }));
                     }
                 }
             } else {
@@ -493,6 +512,10 @@ impl MeshBvh {
         }
     }
 
+    /// The contact of the triangle in `slot` whose nearest point `q` is at
+    /// `dist` from the sphere's `center` (the operations that
+    /// [`unit_normals`] does four lanes at a time, and the face normal where
+    /// the direction to the centre has no length).
     fn contact(
         &self,
         slot: usize,
@@ -820,7 +843,7 @@ fn sah(
     let scale = Vec3A::select(extent.cmpgt(Vec3A::ZERO), bins as f32 / extent, Vec3A::ZERO);
     let binning = Binning { c0: cmin, scale, bins };
     let (mid, lb, rb) = match best_split(items, &binning, extent, half_area(min, max), scratch) {
-        Some((axis, k, cost)) if cost < n as f32 || n > MAX_LEAF => {
+        Some((axis, k, cost)) if cost < leaf_cost(n) || n > MAX_LEAF => {
             partition(items, |it| binning.on(it.centroid2(), axis) < k)
         }
         None if n > MAX_LEAF => (0, EMPTY_BOUNDS, EMPTY_BOUNDS), // coincident centroids
@@ -1046,8 +1069,23 @@ fn partition(items: &mut [Item], left: impl Fn(&Item) -> bool) -> (usize, Bounds
     (i, lb, rb)
 }
 
+/// What testing a leaf of `n` triangles costs, in units of one traversal
+/// step: the queries test a leaf's triangles in groups of four, one SIMD
+/// test per group, so the cost is that of `⌈n / 4⌉` groups (the surface
+/// area heuristic with counts rounded up to the SIMD width, as Embree's
+/// builders use). Without the rounding the leaves come out with two or
+/// three triangles and most of each four-wide test is wasted.
+#[inline(always)]
+fn leaf_cost(n: usize) -> f32 {
+    GROUP_COST * n.div_ceil(4) as f32
+}
+
+/// The cost of one four-triangle SIMD test against one traversal step
+/// (one four-wide box test).
+const GROUP_COST: f32 = 1.0;
+
 /// The cheapest binned split `(axis, first bin on the right, cost)`, with
-/// the cost in units of one triangle test (a traversal step costs 1); all
+/// the cost in units of one traversal step ([`leaf_cost`] for the leaves); all
 /// three axes are binned in one pass (Wald 2007, "On fast construction of
 /// SAH-based bounding volume hierarchies").
 fn best_split(
@@ -1080,7 +1118,7 @@ fn best_split(
         let mut acc = EMPTY_BIN;
         for k in (1..nb).rev() {
             acc.add(bins[k].min, bins[k].max, bins[k].count);
-            right_cost[k] = half_area(acc.min, acc.max) * acc.count as f32;
+            right_cost[k] = half_area(acc.min, acc.max) * leaf_cost(acc.count as usize);
         }
         let mut acc = EMPTY_BIN;
         for k in 1..nb {
@@ -1089,9 +1127,12 @@ fn best_split(
             if acc.count == 0 || acc.count == total {
                 continue;
             }
-            let left = half_area(acc.min, acc.max) * acc.count as f32;
-            let cost =
-                if area > 0.0 { 1.0 + (left + right_cost[k]) / area } else { 1.0 + total as f32 };
+            let left = half_area(acc.min, acc.max) * leaf_cost(acc.count as usize);
+            let cost = if area > 0.0 {
+                1.0 + (left + right_cost[k]) / area
+            } else {
+                1.0 + leaf_cost(total as usize)
+            };
             if best.is_none_or(|b| cost < b.2) {
                 best = Some((axis, index(k), cost));
             }
@@ -1436,6 +1477,22 @@ fn closest_on_triangles(p: &[f32x4; 3], t: &[[f32x4; 3]; 3]) -> ([f32x4; 3], [f3
     pick(d3.simd_ge(zero) & d4.simd_le(d3), *b, [zero, one, zero]);
     pick(d1.simd_le(zero) & d2.simd_le(zero), *a, [one, zero, zero]);
     (q, bw)
+}
+
+/// The unit directions from the nearest points `q` to `p` at distances
+/// `dist`, four lanes at once, as [`MeshBvh::contact`] forms them
+/// (`(p - q) / dist`, then scaled by the reciprocal of its length, as
+/// `Vec3::try_normalize` does, the same operations in the same order), and
+/// the mask of the lanes where that is a usable unit vector (`dist > 0`, a
+/// finite positive reciprocal length); the others need the face normal.
+#[inline(always)]
+fn unit_normals(p: &[f32x4; 3], q: &[f32x4; 3], dist: f32x4) -> ([f32x4; 3], f32x4) {
+    let n = [(p[0] - q[0]) / dist, (p[1] - q[1]) / dist, (p[2] - q[2]) / dist];
+    let rcp = f32x4::ONE / (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    let ok = dist.simd_gt(f32x4::ZERO)
+        & rcp.simd_gt(f32x4::ZERO)
+        & rcp.simd_lt(f32x4::splat(f32::INFINITY));
+    ([n[0] * rcp, n[1] * rcp, n[2] * rcp], ok)
 }
 
 /// Four lanes of a `[axis]` vector as `Vec3`s.
