@@ -14,9 +14,10 @@
 //! split (at most 8 triangles, at most 60 levels). A leaf is costed by the
 //! four-triangle groups its SIMD tests take (counts rounded up to multiples
 //! of four, as Embree's builders do), so leaves fill their groups: costed
-//! per triangle they held two or three, and a third of each test was idle. Each node is partitioned
-//! in place once, from both ends, and that pass also gathers both children's
-//! boxes and centroid boxes, so no node rescans its triangles for bounds.
+//! per triangle they held two or three, and about 40 % of the lanes of each
+//! test were idle. Each node is partitioned in place once, from both ends,
+//! and that pass also gathers both children's boxes and centroid boxes, so
+//! no node rescans its triangles for bounds.
 //! With the `rayon` feature, the two halves of a node over 8192 triangles or
 //! more are built on two threads, the right one into its own array that is
 //! then appended after the left one: the nodes come out in the same
@@ -61,11 +62,11 @@
 //!
 //! parry3d's `TriMesh` answers the same queries; `armature-bench`'s
 //! `collide` area times both on the same tessellated sphere and torus of
-//! about 100 000 triangles, and ours is 2.2–2.3× faster per ray, 1.7× per
-//! closest point, 1.5× per sphere-contacts query, 33–43× for the deepest
-//! contact, and builds 0.7–1.3× as fast with the SAH and 3.2–7.5× as fast
-//! with [`BvhBuild::Morton`] (2.1–3.0× at 10⁵ and 10⁶ triangles),
-//! depending on the load (the measured medians, on a busy 2-core machine:
+//! about 100 000 triangles and a sphere of 10⁶, and ours is 2.4–2.7×
+//! faster per ray, 2.2–2.6× per closest point, 1.9× per sphere-contacts
+//! query, 43–160× for the deepest contact, and builds 1.6–1.9× as fast with
+//! the SAH and 2.8–3.3× as fast with [`BvhBuild::Morton`] (the measured
+//! medians of one full run on a 2-core machine:
 //! `crates/armature-bench/README.md`).
 //!
 //! Beyond speed: parry's ray cast missed a true first hit (confirmed by an
@@ -316,9 +317,9 @@ impl MeshBvh {
     #[inline(always)]
     fn gather(&self, first: usize, n: usize) -> [[f32x4; 3]; 3] {
         // Each triangle's nine coordinates as two four-wide loads and one
-        // scalar, transposed into lanes. Assembling the lanes on the stack
-        // one coordinate at a time and reloading them as vectors instead
-        // stalls every vector load on the narrower stores still in flight.
+        // scalar, transposed into lanes: fewer instructions than assembling
+        // the lanes on the stack one coordinate at a time and reloading them
+        // (which measured no slower, the stalls hidden behind the tests).
         let t = |l: usize| &self.corners[first + l.min(n - 1)];
         let (t0, t1, t2, t3) = (t(0), t(1), t(2), t(3));
         let lo = |[a, b, _]: &[Vec3; 3]| f32x4::new([a.x, a.y, a.z, b.x]);
@@ -1075,7 +1076,7 @@ fn partition(items: &mut [Item], left: impl Fn(&Item) -> bool) -> (usize, Bounds
 /// test per group, so the cost is that of `⌈n / 4⌉` groups (the surface
 /// area heuristic with counts rounded up to the SIMD width, as Embree's
 /// builders use). Without the rounding the leaves come out with two or
-/// three triangles and most of each four-wide test is wasted.
+/// three triangles and about 40 % of each four-wide test is idle.
 #[inline(always)]
 fn leaf_cost(n: usize) -> f32 {
     GROUP_COST * n.div_ceil(4) as f32
