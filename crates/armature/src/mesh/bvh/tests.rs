@@ -195,6 +195,10 @@ fn spheres_agree_with_brute_force() {
                 assert!((x.normal.length() - 1.0).abs() < 1e-5);
                 let d = (c - x.point).length();
                 assert!(d < 1e-6 || (c - x.point).normalize().dot(x.normal) > 0.9999);
+                // The four-lane normals are the scalar `contact`'s, bit for bit.
+                if let Some(n) = ((c - x.point) / d).try_normalize().filter(|_| d > 0.0) {
+                    assert_eq!(x.normal, n, "{name} sphere {k}");
+                }
             }
             let deepest = bvh.sphere_contact(c, r);
             match want.iter().map(|x| x.1).reduce(f32::max) {
@@ -517,6 +521,30 @@ fn tree_is_well_formed() {
         0
     );
     assert_eq!(bvh.sphere_contacts(Vec3::new(0.2, 0.2, 0.1), 0.2).len(), 100);
+}
+
+/// The triangles per four-lane group the SAH leaves of `bvh` fill, on
+/// average (4 at best).
+fn group_fill(bvh: &MeshBvh) -> f64 {
+    let (mut tris, mut groups) = (0, 0);
+    for w in &bvh.nodes {
+        for &c in &w.count {
+            tris += c as usize;
+            groups += (c as usize).div_ceil(4);
+        }
+    }
+    tris as f64 / groups as f64
+}
+
+/// The SAH costs a leaf by its four-triangle groups, so on smooth meshes
+/// the leaves fill them (costed per triangle, the sphere's held 2.0 a
+/// group).
+#[test]
+fn sah_leaves_fill_their_simd_groups() {
+    for (name, mesh) in [("sphere", sphere_mesh(96, 48)), ("torus", torus_mesh())] {
+        let fill = group_fill(&MeshBvh::new(&mesh).unwrap());
+        assert!(fill >= 3.0, "{name}: {fill} triangles per group");
+    }
 }
 
 /// The same hierarchy whatever the number of threads that build it.

@@ -233,10 +233,12 @@ impl NurbsSurface {
         // weight and the normal's reciprocal length.
         // The sums go through `[f64; 4]` buffers, which keeps the compiler's
         // vectors four wide (x, y, z, w in one register).
-        let mut hs = [[0.0; 4]; B];
+        // Weight 1 in the lanes no row has written yet, so that the
+        // whole-block loops below see finite values there.
+        let mut hs = [[0.0, 0.0, 0.0, 1.0]; B];
         let mut hus = [[0.0; 4]; B];
         let mut hvs = [[0.0; 4]; B];
-        let mut w = [1.0; B];
+        let mut w = [0.0; B];
         let mut cross = [DVec3::ZERO; B];
         let mut len2 = [1.0; B];
         let mut ok = [true; B];
