@@ -20,8 +20,9 @@
 use super::{band, band_rows, tex, BandBuffers, MeasureLines};
 use crate::error::MeshError;
 use crate::mesh::Mesh;
+use crate::simd::{dispatch_at, Kernel, Madd, SimdLevel};
 use crate::surface::{Closure, Surface};
-use glam::{DVec3, Vec2};
+use glam::{DVec3, Vec2, Vec3};
 
 /// Whether the fused pass applies: every grid node is its own vertex
 /// unless a row or column collapses to a point, which the pass detects
@@ -57,8 +58,8 @@ enum Out<'m> {
     /// parallel); `indices` empty unless the topology is a triangle list.
     #[cfg(feature = "rayon")]
     Slices {
-        positions: &'m mut [glam::Vec3],
-        normals: &'m mut [glam::Vec3],
+        positions: &'m mut [Vec3],
+        normals: &'m mut [Vec3],
         uvs: &'m mut [Vec2],
         indices: &'m mut [u32],
     },
@@ -68,8 +69,11 @@ enum Out<'m> {
 }
 
 impl Out<'_> {
-    /// The block's next row (in order), at texture `u` coordinate `tu`.
-    fn row(&mut self, points: &[DVec3], normals: &[DVec3], tu: f32, tex_v: &[f32]) {
+    /// The block's next row (in order): its `f32` positions and normals as
+    /// flat coordinates, at texture `u` coordinate `tu`.
+    fn row(&mut self, points: &[f32], normals: &[f32], tu: f32, tex_v: &[f32]) {
+        let (points, normals): (&[Vec3], &[Vec3]) =
+            (bytemuck::cast_slice(points), bytemuck::cast_slice(normals));
         let uv = |&tv: &f32| Vec2::new(tu, tv);
         match self {
             #[cfg(feature = "rayon")]
@@ -80,13 +84,13 @@ impl Out<'_> {
                 let (nn, nr) = std::mem::take(no).split_at_mut(n);
                 let (to, tr) = std::mem::take(uvs).split_at_mut(n);
                 (*positions, *no, *uvs) = (pr, nr, tr);
-                po.iter_mut().zip(points).for_each(|(o, p)| *o = p.as_vec3());
-                nn.iter_mut().zip(normals).for_each(|(o, n)| *o = n.as_vec3());
+                po.copy_from_slice(points);
+                nn.copy_from_slice(normals);
                 to.iter_mut().zip(tex_v).for_each(|(o, tv)| *o = uv(tv));
             }
             Out::Append { mesh, .. } => {
-                mesh.positions.extend(points.iter().map(|p| p.as_vec3()));
-                mesh.normals.extend(normals.iter().map(|n| n.as_vec3()));
+                mesh.positions.extend_from_slice(points);
+                mesh.normals.extend_from_slice(normals);
                 mesh.uvs.extend(tex_v.iter().map(uv));
             }
         }
@@ -121,13 +125,17 @@ struct BlockScan {
     evaluations: u64,
     /// The first node of its rows that is not finite (or not as `f32`).
     error: Option<MeshError>,
-    /// The smallest extent of its rows' boxes (the largest coordinate
-    /// difference within a row; weld only).
+    /// The smallest [`probe_extent`] of its rows (weld only).
     row_extent: f64,
-    /// Per column, the box of its points over the block's rows, as flat
-    /// coordinates (`3·b + c`; weld only).
-    col_lo: Vec<f64>,
-    col_hi: Vec<f64>,
+    /// The points of the [`probes`] among its rows, as flat coordinates
+    /// (weld only).
+    probes: Vec<Vec<f64>>,
+}
+
+/// The points of a line of `n` (`n ≥ 1`) grid nodes by which [`finish`]
+/// bounds the line: the first, the middle and the last.
+fn probes(n: usize) -> [usize; 3] {
+    [0, (n - 1) / 2, n - 1]
 }
 
 /// Scratch of one block.
@@ -135,6 +143,9 @@ struct BlockScan {
 pub(super) struct Buffers {
     points: Vec<DVec3>,
     normals: Vec<DVec3>,
+    /// One row's `f32` positions and normals, as flat coordinates.
+    points32: Vec<f32>,
+    normals32: Vec<f32>,
     band: BandBuffers,
 }
 
@@ -144,6 +155,8 @@ struct Grid<'a> {
     vs: &'a [f64],
     stride: usize,
     weld: bool,
+    /// The SIMD level read once on the calling thread (blocks may run on others).
+    level: SimdLevel,
     tex_u: Vec<f32>,
     tex_v: Vec<f32>,
     /// The indices of cell row 0, which every cell row `a` offsets by `a · nv`.
@@ -155,8 +168,8 @@ struct Grid<'a> {
 /// [`band_rows`] node rows.
 fn blocks<'m>(nu: usize, nv: usize, list: bool, mesh: &'m mut Mesh) -> Vec<Block<'m>> {
     mesh.clear();
-    mesh.positions.resize(nu * nv, glam::Vec3::ZERO);
-    mesh.normals.resize(nu * nv, glam::Vec3::ZERO);
+    mesh.positions.resize(nu * nv, Vec3::ZERO);
+    mesh.normals.resize(nu * nv, Vec3::ZERO);
     mesh.uvs.resize(nu * nv, Vec2::ZERO);
     if list {
         mesh.indices.resize((nu - 1) * (nv - 1) * 6, 0);
@@ -181,40 +194,81 @@ fn blocks<'m>(nu: usize, nv: usize, list: bool, mesh: &'m mut Mesh) -> Vec<Block
     out
 }
 
-/// A finite `f64` of at least this magnitude rounds to an infinite `f32`:
-/// `f32::MAX` plus half its unit in the last place (to nearest, ties to
-/// even, and `f32::MAX`'s significand is odd).
-const F32_OVERFLOW: f64 = f32::MAX as f64 + (1u128 << 103) as f64;
+/// Lanes of [`convert_row`]: two four-wide `f64` vectors, one eight-wide
+/// `f32` vector.
+const LANES: usize = 8;
 
-/// Lanes of [`row_scan`]: four points of three coordinates, so that the
-/// compiler keeps the accumulators in SIMD registers.
-const LANES: usize = 12;
-
-/// Over a row of points and normals as flat coordinates: whether all are
-/// finite, and the points' box (per coordinate minimum and maximum).
+/// A row of points and normals as flat `f64` coordinates converted into
+/// `f32` (`points32`, `normals32`, of the same lengths), with whether every
+/// converted coordinate is finite — a point is then finite and within
+/// `f32` — and the points' largest coordinate magnitude (only meaningful
+/// when they are finite).
 #[expect(clippy::eq_op, reason = "`x - x` is the finiteness test")]
-fn row_scan(points: &[f64], normals: &[f64]) -> (bool, [f64; 3], [f64; 3]) {
-    // `x - x` is 0 for a finite `x` and NaN otherwise; a NaN survives the sums.
-    let mut fin = [0.0; LANES];
-    let (mut lo, mut hi) = ([f64::INFINITY; LANES], [f64::NEG_INFINITY; LANES]);
-    let (pc, nc) = (points.chunks_exact(LANES), normals.chunks_exact(LANES));
-    let (pr, nr) = (pc.remainder(), nc.remainder());
-    for (p, n) in pc.zip(nc) {
+#[expect(clippy::cast_possible_truncation, reason = "the conversion to f32")]
+#[inline(always)]
+fn convert_row(
+    points: &[f64],
+    normals: &[f64],
+    points32: &mut [f32],
+    normals32: &mut [f32],
+) -> (bool, f64) {
+    // `x - x` is 0 for a finite `x` and NaN otherwise; a NaN survives the
+    // sums. An `f64` beyond `f32` converts to an infinity, so the test on
+    // the converted values is the test of both. The maximum is taken by a
+    // compare, which ignores NaNs; they fail the test.
+    let mut fin = [0.0_f32; LANES];
+    let mut mag = [0.0_f64; LANES];
+    let whole = points.len() / LANES * LANES;
+    let (pw, pr) = points.split_at(whole);
+    let (nw, nr) = normals.split_at(whole);
+    let (p32w, p32r) = points32.split_at_mut(whole);
+    let (n32w, n32r) = normals32.split_at_mut(whole);
+    let ins = pw.chunks_exact(LANES).zip(nw.chunks_exact(LANES));
+    let outs = p32w.chunks_exact_mut(LANES).zip(n32w.chunks_exact_mut(LANES));
+    for ((p, n), (p32, n32)) in ins.zip(outs) {
+        let (mut a, mut b) = ([0.0_f32; LANES], [0.0_f32; LANES]);
         for i in 0..LANES {
-            fin[i] += (p[i] - p[i]) + (n[i] - n[i]);
-            (lo[i], hi[i]) = (lo[i].min(p[i]), hi[i].max(p[i]));
+            (a[i], b[i]) = (p[i] as f32, n[i] as f32);
+            fin[i] += (a[i] - a[i]) + (b[i] - b[i]);
+            let m = p[i].abs();
+            mag[i] = if m > mag[i] { m } else { mag[i] };
         }
+        p32.copy_from_slice(&a);
+        n32.copy_from_slice(&b);
     }
-    // The remainder is whole points too: lane `i` is coordinate `i % 3`.
-    for (i, (&p, &n)) in pr.iter().zip(nr).enumerate() {
-        fin[i] += (p - p) + (n - n);
-        (lo[i], hi[i]) = (lo[i].min(p), hi[i].max(p));
+    for (i, ((&p, &n), (p32, n32))) in pr.iter().zip(nr).zip(p32r.iter_mut().zip(n32r)).enumerate()
+    {
+        (*p32, *n32) = (p as f32, n as f32);
+        fin[i] += (*p32 - *p32) + (*n32 - *n32);
+        mag[i] = if p.abs() > mag[i] { p.abs() } else { mag[i] };
     }
-    let (mut l3, mut h3) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for i in 0..LANES {
-        (l3[i % 3], h3[i % 3]) = (l3[i % 3].min(lo[i]), h3[i % 3].max(hi[i]));
+    (fin.iter().all(|&x| x == 0.0), mag.iter().fold(0.0, |m, &x| f64::max(m, x)))
+}
+
+/// The largest coordinate difference between the points `probes(n)` of a
+/// line of `n` points (`at(k)` the `k`-th), a lower bound of the extent of
+/// the line's box.
+fn probe_extent(n: usize, at: impl Fn(usize) -> DVec3) -> f64 {
+    let [a, b, c] = probes(n).map(at);
+    (a.max(b).max(c) - a.min(b).min(c)).max_element()
+}
+
+/// [`convert_row`] as a [`Kernel`]: four-wide conversions and compares on
+/// the AVX2 path (it multiplies nothing, so both paths give the same bits).
+struct ConvertRow<'a> {
+    points: &'a [f64],
+    normals: &'a [f64],
+    points32: &'a mut [f32],
+    normals32: &'a mut [f32],
+}
+
+impl Kernel for ConvertRow<'_> {
+    type Output = (bool, f64);
+
+    #[inline(always)]
+    fn run<M: Madd>(self) -> Self::Output {
+        convert_row(self.points, self.normals, self.points32, self.normals32)
     }
-    (fin.iter().all(|&x| x == 0.0), l3, h3)
 }
 
 /// Sample, check, measure, convert and index one block.
@@ -229,19 +283,30 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
         evaluations: buf.points.len() as u64,
         error: None,
         row_extent: f64::INFINITY,
-        col_lo: if g.weld { vec![f64::INFINITY; 3 * nv] } else { Vec::new() },
-        col_hi: if g.weld { vec![f64::NEG_INFINITY; 3 * nv] } else { Vec::new() },
+        probes: Vec::new(),
     };
     let own = b.rows * nv;
+    buf.points32.resize(3 * nv, 0.0);
+    buf.normals32.resize(3 * nv, 0.0);
     for (r, row) in buf.points[..own].chunks_exact(nv).enumerate() {
         let nrow = &buf.normals[r * nv..(r + 1) * nv];
         let flat: &[f64] = bytemuck::cast_slice(row);
-        let (finite, lo, hi) = row_scan(flat, bytemuck::cast_slice(nrow));
-        let mag = (0..3).map(|c| lo[c].abs().max(hi[c].abs())).fold(0.0, f64::max);
-        out.magnitude = out.magnitude.max(mag);
-        if !(finite && mag < F32_OVERFLOW) {
+        let (p32, n32) = (&mut buf.points32[..], &mut buf.normals32[..]);
+        let (finite, mag) = dispatch_at(
+            g.level,
+            ConvertRow {
+                points: flat,
+                normals: bytemuck::cast_slice(nrow),
+                points32: p32,
+                normals32: n32,
+            },
+        );
+        if !finite {
             let bad = |(p, n): (&DVec3, &DVec3)| {
-                !(p.is_finite() && n.is_finite() && p.as_vec3().is_finite())
+                !(p.is_finite()
+                    && n.is_finite()
+                    && p.as_vec3().is_finite()
+                    && n.as_vec3().is_finite())
             };
             let c = row.iter().zip(nrow).position(bad).unwrap_or(0);
             let (u, v, p, n) = (g.us[b.row0 + r], g.vs[c], row[c], nrow[c]);
@@ -252,12 +317,12 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
             });
             return out;
         }
-        b.out.row(row, nrow, g.tex_u[b.row0 + r], &g.tex_v);
+        out.magnitude = out.magnitude.max(mag);
+        b.out.row(p32, n32, g.tex_u[b.row0 + r], &g.tex_v);
         if g.weld {
-            out.row_extent = out.row_extent.min((0..3).map(|c| hi[c] - lo[c]).fold(0.0, f64::max));
-            let (cl, ch) = (&mut out.col_lo[..], &mut out.col_hi[..]);
-            for ((l, h), &x) in cl.iter_mut().zip(ch.iter_mut()).zip(flat) {
-                (*l, *h) = (l.min(x), h.max(x));
+            out.row_extent = out.row_extent.min(probe_extent(nv, |k| row[k]));
+            if probes(nu).contains(&(b.row0 + r)) {
+                out.probes.push(flat.to_vec());
             }
         }
     }
@@ -291,7 +356,11 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
 /// whose extent is above `4·eps` has a point more than `2·eps` from the
 /// first, which no rounding of the distance brings within `eps`. So only
 /// lines of extent up to `4·eps` may weld, and those send the tessellation
-/// to the general path, which decides exactly.
+/// to the general path, which decides exactly. A line is bounded by its
+/// three [`probes`] only, whose extent is at most the line's: every line
+/// that may weld is caught, and one whose probes alone lie within `4·eps`
+/// goes to the general path too (which then merely samples the grid again).
+/// So the check costs three points a line, not a pass over the grid.
 fn finish(scans: Vec<BlockScan>, weld: bool) -> Result<Scan, MeshError> {
     let mut scan = Scan { deviation: 0.0, evaluations: 0, collapsed: false };
     let (mut magnitude, mut row_extent) = (1e-300_f64, f64::INFINITY);
@@ -304,11 +373,13 @@ fn finish(scans: Vec<BlockScan>, weld: bool) -> Result<Scan, MeshError> {
         scan.evaluations += b.evaluations;
         magnitude = magnitude.max(b.magnitude);
         row_extent = row_extent.min(b.row_extent);
-        if col_lo.is_empty() {
-            (col_lo, col_hi) = (b.col_lo, b.col_hi);
-        } else {
-            col_lo.iter_mut().zip(&b.col_lo).for_each(|(m, &x)| *m = m.min(x));
-            col_hi.iter_mut().zip(&b.col_hi).for_each(|(m, &x)| *m = m.max(x));
+        for row in b.probes {
+            if col_lo.is_empty() {
+                (col_lo, col_hi) = (row.clone(), row);
+            } else {
+                col_lo.iter_mut().zip(&row).for_each(|(m, &x)| *m = m.min(x));
+                col_hi.iter_mut().zip(&row).for_each(|(m, &x)| *m = m.max(x));
+            }
         }
     }
     if weld {
@@ -340,6 +411,7 @@ fn grid<'a, S: Surface + ?Sized>(
         vs,
         stride,
         weld,
+        level: crate::simd::level(),
         tex_u: us.iter().map(|&u| tex((u - dom.u.0) / du)).collect(),
         tex_v: vs.iter().map(|&v| tex((v - dom.v.0) / dv)).collect(),
         cells: (0..vs.len() - 1)
@@ -413,6 +485,11 @@ pub(super) fn par_uniform<S: Surface + Sync + ?Sized>(
 mod tests {
     use super::*;
 
+    /// A finite `f64` of at least this magnitude rounds to an infinite
+    /// `f32`: `f32::MAX` plus half its unit in the last place (to nearest,
+    /// ties to even, and `f32::MAX`'s significand is odd).
+    const F32_OVERFLOW: f64 = f32::MAX as f64 + (1u128 << 103) as f64;
+
     #[test]
     fn f32_overflow_is_where_f32_rounds_to_infinity() {
         #[expect(clippy::cast_possible_truncation, reason = "the rounding under test")]
@@ -424,25 +501,35 @@ mod tests {
     }
 
     #[test]
-    fn row_scan_finds_the_box_and_what_is_not_finite() {
+    fn convert_row_converts_and_finds_the_magnitude_and_what_is_not_finite() {
+        let below = f64::from_bits(F32_OVERFLOW.to_bits() - 1);
+        let convert = |p: &[f64], n: &[f64]| {
+            let (mut p32, mut n32) = (vec![0.0; p.len()], vec![0.0; n.len()]);
+            let r = convert_row(p, n, &mut p32, &mut n32);
+            (r, p32, n32)
+        };
         for n in [1, 4, 5, 9] {
-            let pts: Vec<f64> = (0..3 * n).map(|i| (i as f64 * 0.7).sin() * 3.0).collect();
-            let nrm = vec![0.5; 3 * n];
-            let (finite, lo, hi) = row_scan(&pts, &nrm);
+            let mut pts: Vec<f64> = (0..3 * n).map(|i| (i as f64 * 0.7).sin() * 3.0).collect();
+            // The largest magnitude that still converts to a finite f32.
+            pts[3 * n - 2] = -below;
+            let nrm: Vec<f64> = (0..3 * n).map(|i| (i as f64 * 0.3).cos()).collect();
+            let ((finite, mag), p32, n32) = convert(&pts, &nrm);
             assert!(finite);
-            for c in 0..3 {
-                let col = pts.iter().skip(c).step_by(3);
-                assert_eq!(lo[c], col.clone().copied().fold(f64::INFINITY, f64::min));
-                assert_eq!(hi[c], col.copied().fold(f64::NEG_INFINITY, f64::max));
+            assert_eq!(mag, below);
+            for (k, (&a, &b)) in pts.iter().zip(&nrm).enumerate() {
+                #[expect(clippy::cast_possible_truncation, reason = "the conversion under test")]
+                let (a32, b32) = (a as f32, b as f32);
+                assert_eq!((p32[k], n32[k]), (a32, b32));
             }
             for k in 0..3 * n {
-                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, F32_OVERFLOW, -F32_OVERFLOW]
+                {
                     let mut p = pts.clone();
                     p[k] = bad;
-                    assert!(!row_scan(&p, &nrm).0);
+                    assert!(!convert(&p, &nrm).0 .0, "point coordinate {k} = {bad}");
                     let mut m = nrm.clone();
                     m[k] = bad;
-                    assert!(!row_scan(&pts, &m).0);
+                    assert!(!convert(&pts, &m).0 .0, "normal coordinate {k} = {bad}");
                 }
             }
         }
