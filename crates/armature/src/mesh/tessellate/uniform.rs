@@ -319,6 +319,9 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
         }
         out.magnitude = out.magnitude.max(mag);
         b.out.row(p32, n32, g.tex_u[b.row0 + r], &g.tex_v);
+        if r < cells {
+            b.out.cells(r, b.row0, nv, &g.cells);
+        }
         if g.weld {
             out.row_extent = out.row_extent.min(probe_extent(nv, |k| row[k]));
             if probes(nu).contains(&(b.row0 + r)) {
@@ -341,9 +344,6 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
             out.deviation = f64::max(out.deviation, w);
             out.evaluations += e;
         }
-    }
-    for a in 0..cells {
-        b.out.cells(a, b.row0, nv, &g.cells);
     }
     out
 }
