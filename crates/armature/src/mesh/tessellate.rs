@@ -1636,7 +1636,16 @@ mod tests {
                 assert_eq!(t0.max_deviation.to_bits(), t1.max_deviation.to_bits());
                 assert_eq!(t0.measured_cells, t1.measured_cells);
                 let (nu, nv) = (t0.us.len(), t0.vs.len());
-                let overlap = (nu.div_ceil(band_rows(nv)) - 1) * nv;
+                // Each block but the last samples the next block's first
+                // row when its own last cell row is measured.
+                let rows = band_rows(nv);
+                let stride = match o.deviation {
+                    DeviationMeasure::AllCells => 1,
+                    DeviationMeasure::EveryNthRow(k) => k,
+                    DeviationMeasure::Skip => usize::MAX,
+                };
+                let ends = (1..nu.div_ceil(rows)).map(|b| b * rows - 1);
+                let overlap = ends.filter(|e| e.is_multiple_of(stride)).count() * nv;
                 if k == 1 {
                     // The pole makes the fused pass give way to the general
                     // path, which samples the grid (and the deviation) again.

@@ -790,12 +790,15 @@ impl Binning {
         ((c - self.c0) * self.scale).as_uvec3().min(glam::UVec3::splat(self.bins - 1))
     }
 
-    /// [`Binning::of`] on one axis (the same arithmetic).
+    /// Whether [`Binning::of`] puts `c` below bin `k` (`1 ≤ k < bins`) on
+    /// `axis`, without the conversion: with `x = (c − c0)·scale` (the same
+    /// arithmetic), `min(x as u32, bins − 1) < k` exactly when `x < k`, since
+    /// `k ≤ bins − 1` and `⌊x⌋ < k ⟺ x < k` for an integer `k`; a negative
+    /// or NaN `x` (which `as` maps to 0) is below too, as `!(x ≥ k)` is.
+    /// The partitions run this on every item of every node (5 % of a build).
     #[inline(always)]
-    #[expect(clippy::cast_possible_truncation, reason = "`as` saturates, as in `Binning::of`")]
-    #[expect(clippy::cast_sign_loss, reason = "`as` saturates negatives to 0, as in `Binning::of`")]
-    fn on(&self, c: Vec3A, axis: usize) -> u32 {
-        (((c[axis] - self.c0[axis]) * self.scale[axis]) as u32).min(self.bins - 1)
+    fn below(&self, c: Vec3A, axis: usize, k: f32) -> bool {
+        !((c[axis] - self.c0[axis]) * self.scale[axis] >= k)
     }
 }
 
@@ -846,7 +849,9 @@ fn sah(
     let binning = Binning { c0: cmin, scale, bins };
     let (mid, lb, rb) = match best_split(items, &binning, extent, half_area(min, max), scratch) {
         Some((axis, k, cost)) if cost < leaf_cost(n) || n > MAX_LEAF => {
-            partition(items, |it| binning.on(it.centroid2(), axis) < k)
+            #[expect(clippy::cast_precision_loss, reason = "k < BINS")]
+            let k = k as f32;
+            partition(items, |it| binning.below(it.centroid2(), axis, k))
         }
         None if n > MAX_LEAF => (0, EMPTY_BOUNDS, EMPTY_BOUNDS), // coincident centroids
         _ => return me,

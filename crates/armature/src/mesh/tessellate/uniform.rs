@@ -12,9 +12,11 @@
 //! for bit: a grid sample depends on its `(u, v)` only, not on the rows
 //! sampled with it.
 //!
-//! Each block samples one node row more than it owns (the first row of the
-//! next block), so that its last cell row can be measured without waiting
-//! for the next block: `1/32` more grid evaluations on long rows, counted in
+//! A block whose last cell row is measured samples one node row more than
+//! it owns (the first row of the next block), so that the row can be
+//! measured without waiting for the next block: `1/32` more grid
+//! evaluations on long rows when every cell is measured, none when the
+//! deviation is skipped, counted in
 //! [`Tessellation::evaluations`](super::Tessellation::evaluations).
 
 use super::{band, band_rows, tex, BandBuffers, MeasureLines};
@@ -275,7 +277,10 @@ impl Kernel for ConvertRow<'_> {
 fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buffers) -> BlockScan {
     let (nu, nv) = (g.us.len(), g.vs.len());
     let cells = b.rows.min(nu - 1 - b.row0);
-    let sampled = &g.us[b.row0..=b.row0 + cells];
+    // The next block's first row too, when the last cell row is measured.
+    let measured = |r: usize| g.stride > 0 && (b.row0 + r).is_multiple_of(g.stride);
+    let next = usize::from(cells == b.rows && measured(cells - 1));
+    let sampled = &g.us[b.row0..b.row0 + b.rows + next];
     s.sample_grid(sampled, g.vs, &mut buf.points, &mut buf.normals);
     let mut out = BlockScan {
         magnitude: 1e-300,
@@ -334,10 +339,7 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
         let bands: Vec<(usize, usize)> = if g.stride == 1 {
             vec![(0, cells)]
         } else {
-            (0..cells)
-                .filter(|r| (b.row0 + r).is_multiple_of(g.stride))
-                .map(|r| (r, r + 1))
-                .collect()
+            (0..cells).filter(|&r| measured(r)).map(|r| (r, r + 1)).collect()
         };
         for rows in bands {
             let (w, e) = band(s, sampled, g.vs, &buf.points, &lines, rows, &mut buf.band, None);
