@@ -426,6 +426,20 @@ fn grid<'a, S: Surface + ?Sized>(
     }
 }
 
+/// Node rows of a block of the serial pass: [`band_rows`], whose bands the
+/// deviation measurement shares, or without a deviation four times as many:
+/// each block's grid call computes the v basis functions anew, and on long
+/// rows the buffers are in the last-level cache either way (2-3 % on a
+/// 1000 × 1000 grid; bands of 16 rows, within the second-level cache, were
+/// slower).
+fn block_rows(nv: usize, stride: usize) -> usize {
+    if stride == 0 {
+        4 * band_rows(nv)
+    } else {
+        band_rows(nv)
+    }
+}
+
 /// The fused pass on this thread: the deviation on every `stride`-th cell
 /// row (none for 0), the mesh written as a triangle list when `list`
 /// (otherwise its vertex arrays only).
@@ -450,7 +464,7 @@ pub(super) fn uniform<S: Surface + ?Sized>(
     }
     let mut row0 = 0;
     while row0 < nu {
-        let own = band_rows(nv).min(nu - row0);
+        let own = block_rows(nv, stride).min(nu - row0);
         let b = Block { row0, rows: own, out: Out::Append { mesh: &mut *mesh, list } };
         let scan = run(s, &g, b, &mut buf);
         let failed = scan.error.is_some();
