@@ -202,9 +202,10 @@ const LANES: usize = 8;
 
 /// A row of points and normals as flat `f64` coordinates converted into
 /// `f32` (`points32`, `normals32`, of the same lengths), with whether every
-/// converted coordinate is finite — a point is then finite and within
-/// `f32` — and the points' largest coordinate magnitude (only meaningful
-/// when they are finite).
+/// converted point coordinate is finite — the point is then finite and
+/// within `f32` — and every normal coordinate finite (the checks of
+/// `check_points` on the general path), and the points' largest coordinate
+/// magnitude (only meaningful when they are finite).
 #[expect(clippy::eq_op, reason = "`x - x` is the finiteness test")]
 #[expect(clippy::cast_possible_truncation, reason = "the conversion to f32")]
 #[inline(always)]
@@ -216,9 +217,10 @@ fn convert_row(
 ) -> (bool, f64) {
     // `x - x` is 0 for a finite `x` and NaN otherwise; a NaN survives the
     // sums. An `f64` beyond `f32` converts to an infinity, so the test on
-    // the converted values is the test of both. The maximum is taken by a
+    // a converted point is the test of both. The maximum is taken by a
     // compare, which ignores NaNs; they fail the test.
     let mut fin = [0.0_f32; LANES];
+    let mut nfin = [0.0_f64; LANES];
     let mut mag = [0.0_f64; LANES];
     let whole = points.len() / LANES * LANES;
     let (pw, pr) = points.split_at(whole);
@@ -231,7 +233,8 @@ fn convert_row(
         let (mut a, mut b) = ([0.0_f32; LANES], [0.0_f32; LANES]);
         for i in 0..LANES {
             (a[i], b[i]) = (p[i] as f32, n[i] as f32);
-            fin[i] += (a[i] - a[i]) + (b[i] - b[i]);
+            fin[i] += a[i] - a[i];
+            nfin[i] += n[i] - n[i];
             let m = p[i].abs();
             mag[i] = if m > mag[i] { m } else { mag[i] };
         }
@@ -241,10 +244,12 @@ fn convert_row(
     for (i, ((&p, &n), (p32, n32))) in pr.iter().zip(nr).zip(p32r.iter_mut().zip(n32r)).enumerate()
     {
         (*p32, *n32) = (p as f32, n as f32);
-        fin[i] += (*p32 - *p32) + (*n32 - *n32);
+        fin[i] += *p32 - *p32;
+        nfin[i] += n - n;
         mag[i] = if p.abs() > mag[i] { p.abs() } else { mag[i] };
     }
-    (fin.iter().all(|&x| x == 0.0), mag.iter().fold(0.0, |m, &x| f64::max(m, x)))
+    let finite = fin.iter().all(|&x| x == 0.0) && nfin.iter().all(|&x| x == 0.0);
+    (finite, mag.iter().fold(0.0, |m, &x| f64::max(m, x)))
 }
 
 /// The largest coordinate difference between the points `probes(n)` of a
@@ -308,10 +313,7 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
         );
         if !finite {
             let bad = |(p, n): (&DVec3, &DVec3)| {
-                !(p.is_finite()
-                    && n.is_finite()
-                    && p.as_vec3().is_finite()
-                    && n.as_vec3().is_finite())
+                !(p.is_finite() && n.is_finite() && p.as_vec3().is_finite())
             };
             let c = row.iter().zip(nrow).position(bad).unwrap_or(0);
             let (u, v, p, n) = (g.us[b.row0 + r], g.vs[c], row[c], nrow[c]);
@@ -545,7 +547,14 @@ mod tests {
                     assert!(!convert(&p, &nrm).0 .0, "point coordinate {k} = {bad}");
                     let mut m = nrm.clone();
                     m[k] = bad;
-                    assert!(!convert(&pts, &m).0 .0, "normal coordinate {k} = {bad}");
+                    // A finite normal passes, as on the general path (which
+                    // checks normals for finiteness only).
+                    let finite_normal = bad.is_finite();
+                    assert_eq!(
+                        convert(&pts, &m).0 .0,
+                        finite_normal,
+                        "normal coordinate {k} = {bad}"
+                    );
                 }
             }
         }
