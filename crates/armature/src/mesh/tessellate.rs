@@ -1594,6 +1594,11 @@ mod tests {
                     .collect()
             })
             .collect();
+        net_nurbs(cps)
+    }
+
+    /// The (3, 2) surface of `open_nurbs` over the 6 × 5 net `cps`.
+    fn net_nurbs(cps: Vec<Vec<DVec3>>) -> NurbsSurface {
         NurbsSurface::new(
             3,
             2,
@@ -1603,6 +1608,23 @@ mod tests {
             None,
         )
         .unwrap()
+    }
+
+    /// `open_nurbs(false)` with its first column of control points (`v = 0`)
+    /// one point: the grid column at `v = 0` collapses, where the pole of
+    /// `open_nurbs(true)` collapses a row.
+    fn v_pole_nurbs() -> NurbsSurface {
+        let cps: Vec<Vec<DVec3>> = (0..6)
+            .map(|i| {
+                (0..5)
+                    .map(|j| {
+                        let i = if j == 0 { 0 } else { i };
+                        DVec3::new(i as f64, ((i * j) % 3) as f64 * 0.5, j as f64)
+                    })
+                    .collect()
+            })
+            .collect();
+        net_nurbs(cps)
     }
 
     #[test]
@@ -1615,8 +1637,8 @@ mod tests {
             .unwrap()
             .tile(&field, 0, 0)
             .unwrap();
-        let (nurbs, pole) = (open_nurbs(false), open_nurbs(true));
-        let surfaces: [&dyn Surface; 3] = [&nurbs, &pole, &tile];
+        let (nurbs, pole, v_pole) = (open_nurbs(false), open_nurbs(true), v_pole_nurbs());
+        let surfaces: [&dyn Surface; 4] = [&nurbs, &pole, &tile, &v_pole];
         let list = TessellationOptions::uniform(70, 45);
         let options = [
             list,
@@ -1646,10 +1668,11 @@ mod tests {
                 };
                 let ends = (1..nu.div_ceil(rows)).map(|b| b * rows - 1);
                 let overlap = ends.filter(|e| e.is_multiple_of(stride)).count() * nv;
-                if k == 1 {
+                if k == 1 || k == 3 {
                     // The pole makes the fused pass give way to the general
                     // path, which samples the grid (and the deviation) again.
-                    assert_eq!(m0.positions.len(), (nu - 1) * nv + 1);
+                    let welded = if k == 1 { (nu - 1) * nv + 1 } else { nu * nv - (nu - 1) };
+                    assert_eq!(m0.positions.len(), welded, "surface {k}, {o:?}");
                     assert_eq!(t0.evaluations, 2 * t1.evaluations + overlap as u64, "{o:?}");
                 } else {
                     assert_eq!(m0.positions.len(), nu * nv);

@@ -19,7 +19,7 @@
 //! deviation is skipped, counted in
 //! [`Tessellation::evaluations`](super::Tessellation::evaluations).
 
-use super::{band, band_rows, tex, BandBuffers, MeasureLines};
+use super::{band, band_rows, tex, BandBuffers, MeasureLines, BAND_SAMPLES, MEASURE_BAND};
 use crate::error::MeshError;
 use crate::mesh::Mesh;
 use crate::simd::{dispatch_at, Kernel, Madd, SimdLevel};
@@ -129,9 +129,8 @@ struct BlockScan {
     error: Option<MeshError>,
     /// The smallest [`probe_extent`] of its rows (weld only).
     row_extent: f64,
-    /// The points of the [`probes`] among its rows, as flat coordinates
-    /// (weld only).
-    probes: Vec<Vec<f64>>,
+    /// The points of the [`probes`] among its rows (weld only).
+    probes: Vec<Vec<DVec3>>,
 }
 
 /// The points of a line of `n` (`n ≥ 1`) grid nodes by which [`finish`]
@@ -332,7 +331,7 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
         if g.weld {
             out.row_extent = out.row_extent.min(probe_extent(nv, |k| row[k]));
             if probes(nu).contains(&(b.row0 + r)) {
-                out.probes.push(flat.to_vec());
+                out.probes.push(row.to_vec());
             }
         }
     }
@@ -368,7 +367,7 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
 fn finish(scans: Vec<BlockScan>, weld: bool) -> Result<Scan, MeshError> {
     let mut scan = Scan { deviation: 0.0, evaluations: 0, collapsed: false };
     let (mut magnitude, mut row_extent) = (1e-300_f64, f64::INFINITY);
-    let (mut col_lo, mut col_hi): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    let (mut col_lo, mut col_hi): (Vec<DVec3>, Vec<DVec3>) = (Vec::new(), Vec::new());
     for b in scans {
         if let Some(e) = b.error {
             return Err(e);
@@ -388,10 +387,7 @@ fn finish(scans: Vec<BlockScan>, weld: bool) -> Result<Scan, MeshError> {
     }
     if weld {
         let eps = 1e-12 * magnitude.max(1.0);
-        let col_extent = col_lo
-            .chunks_exact(3)
-            .zip(col_hi.chunks_exact(3))
-            .map(|(l, h)| (0..3).map(|c| h[c] - l[c]).fold(0.0, f64::max));
+        let col_extent = col_lo.iter().zip(&col_hi).map(|(&l, &h)| (h - l).max_element());
         scan.collapsed =
             row_extent <= 4.0 * eps || col_extent.fold(f64::INFINITY, f64::min) <= 4.0 * eps;
     }
@@ -433,10 +429,10 @@ fn grid<'a, S: Surface + ?Sized>(
 /// each block's grid call computes the v basis functions anew, and on long
 /// rows the buffers are in the last-level cache either way (2-3 % on a
 /// 1000 × 1000 grid; bands of 16 rows, within the second-level cache, were
-/// slower).
+/// slower). The buffers hold at most four bands' samples, or one row.
 fn block_rows(nv: usize, stride: usize) -> usize {
     if stride == 0 {
-        4 * band_rows(nv)
+        (4 * BAND_SAMPLES / nv.max(1)).clamp(1, 4 * MEASURE_BAND)
     } else {
         band_rows(nv)
     }
