@@ -1704,6 +1704,52 @@ mod tests {
     }
 
     #[test]
+    fn a_reused_mesh_is_overwritten_as_a_fresh_one() {
+        // A mesh that already has the grid's arrays is overwritten in place
+        // by the fused pass; what it held before must not show through.
+        let (a, b) = (open_nurbs(false), torus(DVec3::ZERO, DVec3::Z, 1.0, 0.3).unwrap());
+        let list = TessellationOptions::uniform(41, 17);
+        let options = [
+            list,
+            list.with_deviation(DeviationMeasure::Skip),
+            list.with_deviation(DeviationMeasure::EveryNthRow(3)),
+            list.with_topology(Topology::TriangleStrip(StripForm::Restart)),
+            list.with_topology(Topology::TriangleFan),
+        ];
+        type Run = fn(&(dyn Surface + Sync), &TessellationOptions, &mut Mesh) -> Tessellation;
+        let serial: Run = |s, o, m| tessellate(s, o, m).unwrap();
+        #[cfg(feature = "rayon")]
+        let par: Run = |s, o, m| par_tessellate(s, o, m).unwrap();
+        let runs = [
+            serial,
+            #[cfg(feature = "rayon")]
+            par,
+        ];
+        for run in runs {
+            for o in &options {
+                let mut fresh = Mesh::new();
+                let t = run(&a, o, &mut fresh);
+                for before in &options {
+                    // The same grid (so the same array lengths) of another
+                    // surface, with tangents and another topology.
+                    let mut reused = Mesh::new();
+                    run(&b, &before.with_weld(false), &mut reused);
+                    reused.tangents = vec![glam::Vec4::ONE; reused.positions.len()];
+                    let t1 = run(&a, o, &mut reused);
+                    assert_eq!(reused, fresh, "{o:?} after {before:?}");
+                    assert_eq!(t1.vertex_map, t.vertex_map);
+                }
+            }
+        }
+        // A reused mesh is emptied by an error, not left half overwritten.
+        let mut m = Mesh::new();
+        tessellate(&a, &list, &mut m).unwrap();
+        let spoilt = Spoilt(&a, DVec3::new(f64::NAN, 0.0, 0.0));
+        assert!(tessellate(&spoilt, &list, &mut m).is_err());
+        assert_eq!(m, Mesh::new());
+    }
+
+    #[test]
     fn sampled_and_skipped_deviation_are_reported_as_such() {
         let ring = torus(DVec3::ZERO, DVec3::Z, 1.0, 0.3).unwrap();
         let base = TessellationOptions::uniform(37, 23);

@@ -8,9 +8,13 @@
 //! checked (finite, within `f32`), measured (the deviation bands of
 //! [`measure`](super::measure), with the same bands and so the same
 //! samples), converted into the mesh's `f32` positions, normals and texture
-//! coordinates, and indexed. The mesh equals that of the general path bit
-//! for bit: a grid sample depends on its `(u, v)` only, not on the rows
-//! sampled with it.
+//! coordinates, and indexed. Each row is converted straight into the
+//! mesh's arrays; a reused mesh that already has the grid's array lengths
+//! (a surface re-tessellated on the same grid, frame after frame) is
+//! overwritten in place, with neither a zero fill nor a copy ([`sized`]).
+//! The mesh equals that of the general path bit for bit: a grid sample
+//! depends on its `(u, v)` only, not on the rows sampled with it. On an
+//! error the mesh is emptied.
 //!
 //! A block whose last cell row is measured samples one node row more than
 //! it owns (the first row of the next block), so that the row can be
@@ -56,44 +60,61 @@ struct Block<'m> {
 
 /// Where a block's vertices and triangles go.
 enum Out<'m> {
-    /// Its share of arrays sized for the whole grid (blocks written in
-    /// parallel); `indices` empty unless the topology is a triangle list.
-    #[cfg(feature = "rayon")]
+    /// Its share of arrays already sized for the whole grid: blocks
+    /// written in parallel, or a reused mesh of the grid's size overwritten
+    /// in place (no zero fill, no copy); `indices` empty unless the
+    /// topology is a triangle list.
     Slices {
         positions: &'m mut [Vec3],
         normals: &'m mut [Vec3],
         uvs: &'m mut [Vec2],
         indices: &'m mut [u32],
     },
-    /// Appended to the mesh (blocks written in order): no zero fill to
-    /// write first and then overwrite.
+    /// Appended to the mesh (blocks written in order): no zero fill of the
+    /// whole grid to write first and then overwrite.
     Append { mesh: &'m mut Mesh, list: bool },
 }
 
 impl Out<'_> {
-    /// The block's next row (in order): its `f32` positions and normals as
-    /// flat coordinates, at texture `u` coordinate `tu`.
-    fn row(&mut self, points: &[f32], normals: &[f32], tu: f32, tex_v: &[f32]) {
-        let (points, normals): (&[Vec3], &[Vec3]) =
-            (bytemuck::cast_slice(points), bytemuck::cast_slice(normals));
+    /// The block's next row (in order): `points` and `normals` converted to
+    /// `f32` straight into the mesh ([`convert_row`] at `level`), at
+    /// texture `u` coordinate `tu`; what [`convert_row`] found. A row that
+    /// fails its checks is written all the same (the caller then empties
+    /// the mesh).
+    fn row(
+        &mut self,
+        level: SimdLevel,
+        (points, normals): (&[DVec3], &[DVec3]),
+        tu: f32,
+        tex_v: &[f32],
+    ) -> (bool, f64) {
         let uv = |&tv: &f32| Vec2::new(tu, tv);
+        let n = points.len();
+        let convert = |p32: &mut [Vec3], n32: &mut [Vec3]| {
+            let kernel = ConvertRow {
+                points: bytemuck::cast_slice(points),
+                normals: bytemuck::cast_slice(normals),
+                points32: bytemuck::cast_slice_mut(p32),
+                normals32: bytemuck::cast_slice_mut(n32),
+            };
+            dispatch_at(level, kernel)
+        };
         match self {
-            #[cfg(feature = "rayon")]
             Out::Slices { positions, normals: no, uvs, .. } => {
                 // Write the first row of each slice, and keep the rest.
-                let n = points.len();
                 let (po, pr) = std::mem::take(positions).split_at_mut(n);
                 let (nn, nr) = std::mem::take(no).split_at_mut(n);
                 let (to, tr) = std::mem::take(uvs).split_at_mut(n);
                 (*positions, *no, *uvs) = (pr, nr, tr);
-                po.copy_from_slice(points);
-                nn.copy_from_slice(normals);
                 to.iter_mut().zip(tex_v).for_each(|(o, tv)| *o = uv(tv));
+                convert(po, nn)
             }
             Out::Append { mesh, .. } => {
-                mesh.positions.extend_from_slice(points);
-                mesh.normals.extend_from_slice(normals);
+                let at = mesh.positions.len();
+                mesh.positions.resize(at + n, Vec3::ZERO);
+                mesh.normals.resize(at + n, Vec3::ZERO);
                 mesh.uvs.extend(tex_v.iter().map(uv));
+                convert(&mut mesh.positions[at..], &mut mesh.normals[at..])
             }
         }
     }
@@ -107,7 +128,6 @@ impl Out<'_> {
         )]
         let offset = ((row0 + a) * nv) as u32;
         match self {
-            #[cfg(feature = "rayon")]
             Out::Slices { indices, .. } if !indices.is_empty() => {
                 let out = &mut indices[a * template.len()..(a + 1) * template.len()];
                 out.iter_mut().zip(template).for_each(|(o, &i)| *o = i + offset);
@@ -144,9 +164,6 @@ fn probes(n: usize) -> [usize; 3] {
 pub(super) struct Buffers {
     points: Vec<DVec3>,
     normals: Vec<DVec3>,
-    /// One row's `f32` positions and normals, as flat coordinates.
-    points32: Vec<f32>,
-    normals32: Vec<f32>,
     band: BandBuffers,
 }
 
@@ -164,18 +181,36 @@ struct Grid<'a> {
     cells: Vec<u32>,
 }
 
-#[cfg(feature = "rayon")]
-/// Size `mesh` for the grid and split its arrays into blocks of
-/// [`band_rows`] node rows.
-fn blocks<'m>(nu: usize, nv: usize, list: bool, mesh: &'m mut Mesh) -> Vec<Block<'m>> {
-    mesh.clear();
-    mesh.positions.resize(nu * nv, Vec3::ZERO);
-    mesh.normals.resize(nu * nv, Vec3::ZERO);
-    mesh.uvs.resize(nu * nv, Vec2::ZERO);
-    if list {
-        mesh.indices.resize((nu - 1) * (nv - 1) * 6, 0);
+/// Whether `mesh` already holds the arrays of an `nu × nv` grid (a
+/// re-tessellation of the same grid, the mesh reused): they are then
+/// overwritten in place.
+fn sized(nu: usize, nv: usize, list: bool, mesh: &Mesh) -> bool {
+    let n = nu * nv;
+    mesh.positions.len() == n
+        && mesh.normals.len() == n
+        && mesh.uvs.len() == n
+        && (!list || mesh.indices.len() == (nu - 1) * (nv - 1) * 6)
+}
+
+/// Size `mesh` for the grid (a [`sized`] mesh keeps its vertex arrays, to
+/// be overwritten, with no zero fill) and split its arrays into blocks of
+/// `rows` node rows.
+fn blocks(nu: usize, nv: usize, rows: usize, list: bool, mesh: &mut Mesh) -> Vec<Block<'_>> {
+    if sized(nu, nv, list, mesh) {
+        mesh.tangents.clear();
+        mesh.topology = crate::mesh::Topology::TriangleList;
+        if !list {
+            mesh.indices.clear();
+        }
+    } else {
+        mesh.clear();
+        mesh.positions.resize(nu * nv, Vec3::ZERO);
+        mesh.normals.resize(nu * nv, Vec3::ZERO);
+        mesh.uvs.resize(nu * nv, Vec2::ZERO);
+        if list {
+            mesh.indices.resize((nu - 1) * (nv - 1) * 6, 0);
+        }
     }
-    let rows = band_rows(nv);
     let mut out = Vec::with_capacity(nu.div_ceil(rows));
     let (mut p, mut n, mut t) = (&mut mesh.positions[..], &mut mesh.normals[..], &mut mesh.uvs[..]);
     let mut ix = &mut mesh.indices[..];
@@ -295,21 +330,9 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
         probes: Vec::new(),
     };
     let own = b.rows * nv;
-    buf.points32.resize(3 * nv, 0.0);
-    buf.normals32.resize(3 * nv, 0.0);
     for (r, row) in buf.points[..own].chunks_exact(nv).enumerate() {
         let nrow = &buf.normals[r * nv..(r + 1) * nv];
-        let flat: &[f64] = bytemuck::cast_slice(row);
-        let (p32, n32) = (&mut buf.points32[..], &mut buf.normals32[..]);
-        let (finite, mag) = dispatch_at(
-            g.level,
-            ConvertRow {
-                points: flat,
-                normals: bytemuck::cast_slice(nrow),
-                points32: p32,
-                normals32: n32,
-            },
-        );
+        let (finite, mag) = b.out.row(g.level, (row, nrow), g.tex_u[b.row0 + r], &g.tex_v);
         if !finite {
             let bad = |(p, n): (&DVec3, &DVec3)| {
                 !(p.is_finite() && n.is_finite() && p.as_vec3().is_finite())
@@ -324,7 +347,6 @@ fn run<S: Surface + ?Sized>(s: &S, g: &Grid<'_>, mut b: Block<'_>, buf: &mut Buf
             return out;
         }
         out.magnitude = out.magnitude.max(mag);
-        b.out.row(p32, n32, g.tex_u[b.row0 + r], &g.tex_v);
         if r < cells {
             b.out.cells(r, b.row0, nv, &g.cells);
         }
@@ -453,26 +475,44 @@ pub(super) fn uniform<S: Surface + ?Sized>(
     let mut buf = Buffers::default();
     let mut scans = Vec::new();
     let (nu, nv) = (us.len(), vs.len());
-    mesh.clear();
-    mesh.positions.reserve(nu * nv);
-    mesh.normals.reserve(nu * nv);
-    mesh.uvs.reserve(nu * nv);
-    if list {
-        mesh.indices.reserve((nu - 1) * (nv - 1) * 6);
-    }
-    let mut row0 = 0;
-    while row0 < nu {
-        let own = block_rows(nv, stride).min(nu - row0);
-        let b = Block { row0, rows: own, out: Out::Append { mesh: &mut *mesh, list } };
+    let rows = block_rows(nv, stride);
+    let mut run_until_error = |b: Block<'_>| {
         let scan = run(s, &g, b, &mut buf);
         let failed = scan.error.is_some();
         scans.push(scan);
-        if failed {
-            break;
+        !failed
+    };
+    if sized(nu, nv, list, mesh) {
+        // A reused mesh of this grid: overwritten in place.
+        let _ = blocks(nu, nv, rows, list, mesh).into_iter().all(&mut run_until_error);
+    } else {
+        mesh.clear();
+        mesh.positions.reserve(nu * nv);
+        mesh.normals.reserve(nu * nv);
+        mesh.uvs.reserve(nu * nv);
+        if list {
+            mesh.indices.reserve((nu - 1) * (nv - 1) * 6);
         }
-        row0 += own;
+        let mut row0 = 0;
+        while row0 < nu {
+            let own = rows.min(nu - row0);
+            let b = Block { row0, rows: own, out: Out::Append { mesh: &mut *mesh, list } };
+            if !run_until_error(b) {
+                break;
+            }
+            row0 += own;
+        }
     }
-    finish(scans, weld)
+    emptied_on_error(finish(scans, weld), mesh)
+}
+
+/// `scan`, with `mesh` emptied if it is an error (the mesh then holds
+/// the rows written before the error, and in place, what was there before).
+fn emptied_on_error(scan: Result<Scan, MeshError>, mesh: &mut Mesh) -> Result<Scan, MeshError> {
+    if scan.is_err() {
+        mesh.clear();
+    }
+    scan
 }
 
 /// [`uniform`] with the blocks shared out across rayon's pool: the same
@@ -488,11 +528,12 @@ pub(super) fn par_uniform<S: Surface + Sync + ?Sized>(
 ) -> Result<Scan, MeshError> {
     use rayon::prelude::*;
     let g = grid(s, us, vs, stride, weld);
-    let scans: Vec<BlockScan> = blocks(us.len(), vs.len(), list, mesh)
+    let (nu, nv) = (us.len(), vs.len());
+    let scans: Vec<BlockScan> = blocks(nu, nv, band_rows(nv), list, mesh)
         .into_par_iter()
         .map_init(Buffers::default, |buf, b| run(s, &g, b, buf))
         .collect();
-    finish(scans, weld)
+    emptied_on_error(finish(scans, weld), mesh)
 }
 
 #[cfg(test)]
