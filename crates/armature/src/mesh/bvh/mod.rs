@@ -434,13 +434,19 @@ impl MeshBvh {
         out
     }
 
-    /// [`MeshBvh::sphere_contacts`] into a reused buffer: `out` is cleared
-    /// first, and keeps its allocation from call to call.
+    /// [`MeshBvh::sphere_contacts`] into a reused buffer: `out` holds the
+    /// contacts and nothing else, and keeps its allocation from call to
+    /// call (its slots are overwritten in place).
     pub fn sphere_contacts_into(&self, center: Vec3, radius: f32, out: &mut Vec<Contact>) {
-        out.clear();
         if !(center.is_finite() && radius.is_finite() && radius >= 0.0) || self.nodes.is_empty() {
+            out.clear();
             return;
         }
+        // The contacts overwrite `out`'s slots in order, every field of
+        // each (a reused buffer's contacts of an earlier call are neither
+        // read nor kept), and `out` is cut to the `k` written. Where it has
+        // no slot left, template contacts are appended first.
+        let mut k = 0;
         // A slightly generous bound for the boxes; the exact test is per triangle.
         let bound = f32x4::splat(radius * radius * SLACK);
         let r4 = f32x4::splat(radius);
@@ -458,15 +464,15 @@ impl MeshBvh {
                         let (normal, unit) = unit_normals(&ps, &q, dist);
                         let (normal, unit) = (lanes(normal), unit.to_bitmask());
                         let (q, w, dist) = (lanes(q), lanes(w), dist.to_array());
-                        // Four template contacts appended at once, then
-                        // filled in place field by field and the unused
-                        // ones dropped. Pushing whole `Contact`s built the
-                        // `Feature` enum in a temporary and copied it with
-                        // wider loads that stalled on its narrower stores
-                        // (store forwarding); this is 7-10 % faster.
-                        let len = out.len();
-                        out.extend_from_slice(std::hint::black_box(&TEMPLATES));
-                        let mut k = len;
+                        // Slots filled in place field by field. Pushing
+                        // whole `Contact`s built the `Feature` enum in a
+                        // temporary and copied it with wider loads that
+                        // stalled on its narrower stores (store
+                        // forwarding); so did copying in templates for
+                        // every group (a fifth of the query).
+                        while out.len() < k + 4 {
+                            out.push(*std::hint::black_box(&TEMPLATE));
+                        }
                         while mask != 0 {
                             let l = mask.trailing_zeros() as usize;
                             mask &= mask - 1;
@@ -476,16 +482,18 @@ impl MeshBvh {
                                 c.point = q[l];
                                 c.normal = normal[l];
                                 c.depth = radius - dist[l];
-                                if let Feature::Triangle { index, barycentric } = &mut c.feature {
-                                    *index = self.ids[slot] as usize;
-                                    *barycentric = w[l];
+                                let index = self.ids[slot] as usize;
+                                if let Feature::Triangle { index: i, barycentric } = &mut c.feature
+                                {
+                                    (*i, *barycentric) = (index, w[l]);
+                                } else {
+                                    c.feature = Feature::Triangle { index, barycentric: w[l] };
                                 }
                             } else {
                                 out[k] = self.contact(slot, center, radius, (q[l], w[l]), dist[l]);
                             }
                             k += 1;
                         }
-                        out.truncate(k);
                     }
                 }
             } else {
@@ -513,6 +521,7 @@ impl MeshBvh {
             sp -= 1;
             (child, count, _) = stack[sp];
         }
+        out.truncate(k);
     }
 
     /// The contact of the triangle in `slot` whose nearest point `q` is at
@@ -1487,12 +1496,10 @@ fn closest_on_triangles(p: &[f32x4; 3], t: &[[f32x4; 3]; 3]) -> ([f32x4; 3], [f3
     (q, bw)
 }
 
-/// The contacts that [`MeshBvh::sphere_contacts_into`] appends and then
-/// fills in place: copied from memory (`black_box` keeps the compiler from
-/// folding the zeros in and assembling them on the stack, with the same
-/// stall as a push).
-static TEMPLATES: [Contact; 4] = [TEMPLATE; 4];
-
+/// The contact that [`MeshBvh::sphere_contacts_into`] appends where its
+/// buffer has no slot left, and then fills in place: copied from memory
+/// (`black_box` keeps the compiler from folding the zeros in and
+/// assembling them on the stack, with the same stall as a push).
 const TEMPLATE: Contact = Contact {
     point: Vec3::ZERO,
     normal: Vec3::ZERO,

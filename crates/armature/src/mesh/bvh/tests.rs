@@ -184,7 +184,26 @@ fn spheres_agree_with_brute_force() {
                 mesh.positions[v.min(mesh.positions.len() - 1)] + rng.vec(-0.3, 0.3)
             };
             let r = if k % 4 == 0 { rng.range(0.0, 1.5) } else { rng.range(0.0, 0.3) };
+            if k % 5 == 0 {
+                // A reused buffer holding more (and other) contacts: none
+                // of them may show through.
+                let stale = Contact {
+                    point: Vec3::ONE,
+                    normal: Vec3::X,
+                    depth: 7.0,
+                    feature: Feature::Lathe {
+                        part: crate::surface::lathe::LathePart::Side,
+                        uv: glam::DVec2::ONE,
+                    },
+                };
+                buf = vec![stale; 3000];
+            }
             bvh.sphere_contacts_into(c, r, &mut buf);
+            assert_eq!(
+                buf,
+                bvh.sphere_contacts(c, r),
+                "{name} sphere {k}: the buffer is overwritten"
+            );
             let want = brute::sphere(&tris, c, r);
             let mut got: Vec<(u32, f32)> =
                 buf.iter().map(|x| (x.feature.triangle().unwrap() as u32, x.depth)).collect();
