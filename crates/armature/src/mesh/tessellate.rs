@@ -1707,7 +1707,10 @@ mod tests {
     fn a_reused_mesh_is_overwritten_as_a_fresh_one() {
         // A mesh that already has the grid's arrays is overwritten in place
         // by the fused pass; what it held before must not show through.
-        let (a, b) = (open_nurbs(false), torus(DVec3::ZERO, DVec3::Z, 1.0, 0.3).unwrap());
+        // `pole` collapses a row: the fused pass writes the mesh in place and
+        // then gives way to the general path, which must start afresh.
+        let (a, pole) = (open_nurbs(false), open_nurbs(true));
+        let b = torus(DVec3::ZERO, DVec3::Z, 1.0, 0.3).unwrap();
         let list = TessellationOptions::uniform(41, 17);
         let options = [
             list,
@@ -1725,17 +1728,17 @@ mod tests {
             #[cfg(feature = "rayon")]
             par,
         ];
-        for run in runs {
+        for (run, s) in runs.into_iter().flat_map(|r| [(r, &a), (r, &pole)]) {
             for o in &options {
                 let mut fresh = Mesh::new();
-                let t = run(&a, o, &mut fresh);
+                let t = run(s, o, &mut fresh);
                 for before in &options {
                     // The same grid (so the same array lengths) of another
                     // surface, with tangents and another topology.
                     let mut reused = Mesh::new();
                     run(&b, &before.with_weld(false), &mut reused);
                     reused.tangents = vec![glam::Vec4::ONE; reused.positions.len()];
-                    let t1 = run(&a, o, &mut reused);
+                    let t1 = run(s, o, &mut reused);
                     assert_eq!(reused, fresh, "{o:?} after {before:?}");
                     assert_eq!(t1.vertex_map, t.vertex_map);
                 }

@@ -850,9 +850,10 @@ fn sah(
     let n = items.len();
     nodes.push(padded(min, max, offset, n));
     // A split costs at least one traversal step (`1 +` a non-negative sum,
-    // or not a number), so it never beats a leaf of one SIMD group: such a
-    // node is a leaf without binning (3 in 10 nodes of a 100k-triangle sphere).
-    if leaf_cost(n) <= 1.0 || depth >= MAX_DEPTH {
+    // or not a number), so it never beats a leaf that costs at most that
+    // (one SIMD group): such a node is a leaf without binning (3 in 10
+    // nodes of a 100k-triangle sphere).
+    if n == 1 || (leaf_cost(n) <= 1.0 && n <= MAX_LEAF) || depth >= MAX_DEPTH {
         return me;
     }
     // Fewer bins for small nodes, where the sweep would cost more than the items.

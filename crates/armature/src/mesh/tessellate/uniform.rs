@@ -506,8 +506,9 @@ pub(super) fn uniform<S: Surface + ?Sized>(
     emptied_on_error(finish(scans, weld), mesh)
 }
 
-/// `scan`, with `mesh` emptied if it is an error (the mesh then holds
-/// the rows written before the error, and in place, what was there before).
+/// `scan`, with `mesh` emptied if it is an error (it would otherwise hold
+/// the rows written before the error, and where it was overwritten in
+/// place, the rest of the mesh before).
 fn emptied_on_error(scan: Result<Scan, MeshError>, mesh: &mut Mesh) -> Result<Scan, MeshError> {
     if scan.is_err() {
         mesh.clear();
