@@ -274,7 +274,9 @@ impl Tessellation {
     }
 }
 
-/// Tessellate `surface` into `mesh` (cleared first; its allocations are kept).
+/// Tessellate `surface` into `mesh`, replacing what it held (its
+/// allocations are kept; a mesh that already has the arrays of the same
+/// uniform grid is overwritten in place). After an error `mesh` is empty.
 ///
 /// ```
 /// use armature::mesh::{tessellate, Mesh, TessellationOptions};
@@ -497,7 +499,23 @@ fn check_resolution(tolerance: f64, points: &[DVec3]) -> Result<(), MeshError> {
     Ok(())
 }
 
+/// [`tessellate`] with the given passes; `mesh` is left empty by an error.
 fn tessellate_with<S: Surface + ?Sized>(
+    surface: &S,
+    options: &TessellationOptions,
+    mesh: &mut Mesh,
+    passes: &Passes<'_>,
+) -> Result<Tessellation, MeshError> {
+    let result = tessellate_grid(surface, options, mesh, passes);
+    if result.is_err() {
+        // Whatever was written before the error (over a reused mesh in
+        // place, mixed with what it held) is not a mesh of the surface.
+        mesh.clear();
+    }
+    result
+}
+
+fn tessellate_grid<S: Surface + ?Sized>(
     surface: &S,
     options: &TessellationOptions,
     mesh: &mut Mesh,
@@ -1744,12 +1762,22 @@ mod tests {
                 }
             }
         }
-        // A reused mesh is emptied by an error, not left half overwritten.
-        let mut m = Mesh::new();
-        tessellate(&a, &list, &mut m).unwrap();
+        // A reused mesh is emptied by an error, not left half overwritten,
+        // on the fused path, the general one and for refused options.
         let spoilt = Spoilt(&a, DVec3::new(f64::NAN, 0.0, 0.0));
-        assert!(tessellate(&spoilt, &list, &mut m).is_err());
-        assert_eq!(m, Mesh::new());
+        let spoilt_closed = ClaimsClosed(&spoilt);
+        let cases: [(&dyn Surface, TessellationOptions); 4] = [
+            (&spoilt, list),
+            (&spoilt_closed, list),
+            (&spoilt, TessellationOptions::adaptive(1e-3)),
+            (&a, TessellationOptions::uniform(0, 3)),
+        ];
+        for (k, (s, o)) in cases.into_iter().enumerate() {
+            let mut m = Mesh::new();
+            tessellate(&a, &list, &mut m).unwrap();
+            assert!(tessellate(s, &o, &mut m).is_err(), "case {k}");
+            assert!(m == Mesh::new(), "case {k}: the mesh is not empty");
+        }
     }
 
     #[test]

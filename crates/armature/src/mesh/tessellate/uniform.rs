@@ -14,7 +14,7 @@
 //! overwritten in place, with neither a zero fill nor a copy ([`sized`]).
 //! The mesh equals that of the general path bit for bit: a grid sample
 //! depends on its `(u, v)` only, not on the rows sampled with it. On an
-//! error the mesh is emptied.
+//! error [`tessellate`](super::tessellate) empties the mesh.
 //!
 //! A block whose last cell row is measured samples one node row more than
 //! it owns (the first row of the next block), so that the row can be
@@ -79,8 +79,8 @@ impl Out<'_> {
     /// The block's next row (in order): `points` and `normals` converted to
     /// `f32` straight into the mesh ([`convert_row`] at `level`), at
     /// texture `u` coordinate `tu`; what [`convert_row`] found. A row that
-    /// fails its checks is written all the same (the caller then empties
-    /// the mesh).
+    /// fails its checks is written all the same (the mesh is emptied on the
+    /// error).
     fn row(
         &mut self,
         level: SimdLevel,
@@ -503,17 +503,7 @@ pub(super) fn uniform<S: Surface + ?Sized>(
             row0 += own;
         }
     }
-    emptied_on_error(finish(scans, weld), mesh)
-}
-
-/// `scan`, with `mesh` emptied if it is an error (it would otherwise hold
-/// the rows written before the error, and where it was overwritten in
-/// place, the rest of the mesh before).
-fn emptied_on_error(scan: Result<Scan, MeshError>, mesh: &mut Mesh) -> Result<Scan, MeshError> {
-    if scan.is_err() {
-        mesh.clear();
-    }
-    scan
+    finish(scans, weld)
 }
 
 /// [`uniform`] with the blocks shared out across rayon's pool: the same
@@ -534,7 +524,7 @@ pub(super) fn par_uniform<S: Surface + Sync + ?Sized>(
         .into_par_iter()
         .map_init(Buffers::default, |buf, b| run(s, &g, b, buf))
         .collect();
-    emptied_on_error(finish(scans, weld), mesh)
+    finish(scans, weld)
 }
 
 #[cfg(test)]
