@@ -515,6 +515,7 @@ fn tessellate_with<S: Surface + ?Sized>(
     result
 }
 
+/// The tessellation itself, which may leave `mesh` partly written on an error.
 fn tessellate_grid<S: Surface + ?Sized>(
     surface: &S,
     options: &TessellationOptions,
@@ -1757,7 +1758,7 @@ mod tests {
                     run(&b, &before.with_weld(false), &mut reused);
                     reused.tangents = vec![glam::Vec4::ONE; reused.positions.len()];
                     let t1 = run(s, o, &mut reused);
-                    assert_eq!(reused, fresh, "{o:?} after {before:?}");
+                    assert!(reused == fresh, "{o:?} after {before:?}: not the fresh mesh");
                     assert_eq!(t1.vertex_map, t.vertex_map);
                 }
             }
