@@ -62,12 +62,13 @@
 //!
 //! parry3d's `TriMesh` answers the same queries; `armature-bench`'s
 //! `collide` area times both on the same tessellated sphere and torus of
-//! about 100 000 triangles and a sphere of 10⁶, and ours is 2.4–2.7×
-//! faster per ray, 2.2–2.6× per closest point, 1.9× per sphere-contacts
-//! query, 43–160× for the deepest contact, and builds 1.6–1.9× as fast with
-//! the SAH and 2.8–3.3× as fast with [`BvhBuild::Morton`] (1.9–3.3× on 10⁶
-//! triangles, where a build is mostly allocation and page faults and moves
-//! with the machine's state; the measured medians on a 2-core machine:
+//! about 100 000 triangles and a sphere of 10⁶, and ours is 2.3–2.7×
+//! faster per ray, 2.2–2.6× per closest point, 2.3–2.5× per
+//! sphere-contacts query, 40–170× for the deepest contact, and builds
+//! 1.3–1.9× as fast with the SAH and 2.8–3.3× as fast with
+//! [`BvhBuild::Morton`] (1.9–3.3× on 10⁶ triangles; a build is mostly
+//! allocation and page faults and moves with the machine's state; the
+//! measured medians of several runs on a 2-core machine:
 //! `crates/armature-bench/README.md`).
 //!
 //! Beyond speed: parry's ray cast missed a true first hit (confirmed by an

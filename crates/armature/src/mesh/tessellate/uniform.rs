@@ -197,10 +197,15 @@ fn sized(nu: usize, nv: usize, list: bool, mesh: &Mesh) -> bool {
 /// `rows` node rows.
 fn blocks(nu: usize, nv: usize, rows: usize, list: bool, mesh: &mut Mesh) -> Vec<Block<'_>> {
     if sized(nu, nv, list, mesh) {
-        mesh.tangents.clear();
-        mesh.topology = crate::mesh::Topology::TriangleList;
-        if !list {
-            mesh.indices.clear();
+        // Everything else as `Mesh::clear` leaves it (one definition of an
+        // empty mesh); a triangle list's indices are overwritten too.
+        use std::mem::take;
+        let kept = (take(&mut mesh.positions), take(&mut mesh.normals), take(&mut mesh.uvs));
+        let indices = list.then(|| take(&mut mesh.indices));
+        mesh.clear();
+        (mesh.positions, mesh.normals, mesh.uvs) = kept;
+        if let Some(indices) = indices {
+            mesh.indices = indices;
         }
     } else {
         mesh.clear();
